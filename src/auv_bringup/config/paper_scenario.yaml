@@ -1,0 +1,95 @@
+# The paper's scenario (Yu, Xiang, Zuo, Xu), SPEC §3, as a ROS 2 params file.
+# Every node (sim_node, los_guidance_node, fsmc_controller_node, recorder) and
+# auv-offline read this one file. Gains the paper does not give are ours: see README.
+/**:
+  ros__parameters:
+    use_sim_time: true
+    scenario:
+      duration: 100.0        # s
+      t_ss: 60.0             # s, steady-state window start for the metrics
+    sim:
+      dt: 0.01               # s, control period (100 Hz)
+      substeps: 1            # RK4 steps per control period
+      mode: lockstep         # lockstep | realtime
+      real_time_factor: 1.0  # realtime mode only
+      wrench_timeout: 5.0    # s wall, lockstep: warn when no wrench arrives
+      max_depth: 1000.0      # m, envelope
+      max_pitch: 1.4         # rad, envelope (|theta|)
+    plant:                   # true coefficients, Table 3
+      m11: 1116.0
+      m22: 2133.0
+      m33: 4061.0
+      d11: 25.5
+      d22: 138.0
+      d33: 490.0
+      du2: 0.0
+      du3: 0.0
+      dw2: 920.1
+      dw3: 750.0
+      dq2: 0.0
+      dq3: 0.0
+      B: 10690.9
+      l_cb: 0.0065
+    nominal:                 # modelled coefficients; unlisted ones = true values
+      m11: 892.8
+      m22: 1706.4
+      m33: 3654.9
+      d11: 22.95
+      d22: 138.0
+      d33: 340.0
+      du2: 0.0
+      du3: 0.0
+      dw2: 920.1
+      dw3: 750.0
+      dq2: 0.0
+      dq3: 0.0
+      B: 10690.9
+      l_cb: 0.00455
+    disturbance:             # eq. (31): tau_E * (1 + amplitude sin(omega t + phase))
+      tau_Ex: -223.2
+      tau_Ez: 213.3
+      tau_Eq: -406.1
+      amplitude: 0.1
+      omega: 2.0
+      phase: 0.0
+    initial:
+      x: 2.0
+      z: 11.0
+      theta: 0.0
+      u: 1.5
+      w: 0.0
+      q: 0.0
+    path:
+      type: tanh             # tanh (eq. 30) | line | sine
+      tanh: {z0: 10.0, a: 0.25, s_c: 75.0, width: 15.0}
+      line: {x0: 0.0, z0: 10.0, gamma: -0.05}
+      sine: {z0: 10.0, amplitude: 2.0, wavelength: 80.0, phase: 0.0}
+    guidance:
+      k1: 1.0
+      k2: 6.0
+      delta_z: 15.0
+      gamma: 0.15
+      U_d: 2.0
+      diff_omega: 20.0
+      s0: 2.0
+    controller:
+      law: fsmc              # smc | fsmc | smc_bl
+      k3: 10.0
+      k4: 4.0
+      kappa_u: 0.5           # smc gain; fsmc initial kappa_u0
+      kappa_q: 0.3
+      tau_u_max: 5000.0      # N
+      tau_q_max: 10000.0     # N m
+      boundary_layer_u: 0.01
+      boundary_layer_q: 0.005
+      state_timeout: 0.5     # s wall, realtime mode
+    fuzzy:
+      kappa_u_min: 0.0
+      kappa_u_max: 2.0
+      kappa_q_min: 0.0
+      kappa_q_max: 2.0
+      input_scale_u: 0.01
+      input_scale_q: 0.01
+      rate_u: 0.5
+      rate_q: 0.5
+      width: 0.25

@@ -1,0 +1,1 @@
+"""Shared, ROS-free pieces of the AUV suite: parameter schema, vehicle model types."""

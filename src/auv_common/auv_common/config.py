@@ -1,0 +1,253 @@
+"""One parameter schema and a ROS 2 params-file loader shared by every node and tool.
+
+ROS-free. The schema lists every parameter with its type, allowed range and
+description; it holds no scenario numbers (those live only in the YAML).
+:func:`load_params_file` reads a ROS 2 params file (``/**:`` or per-node
+sections with ``ros__parameters``), flattens nested keys with dots and
+validates them with :func:`validate`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A parameter or config file is missing, of the wrong type, or out of range."""
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    name: str
+    kind: type  # float, int, str or bool
+    description: str
+    lo: float = -math.inf
+    hi: float = math.inf
+    lo_open: bool = False  # True: value must be > lo
+    choices: tuple[str, ...] = ()
+
+    def range_text(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        left = "(" if self.lo_open else "["
+        return f"{left}{self.lo:g}, {self.hi:g}]"
+
+    def check(self, value: Any) -> Any:
+        """Return the value coerced to the spec's type, or raise ConfigError naming it."""
+        where = f"parameter '{self.name}' = {value!r}"
+        if self.kind is str:
+            if not isinstance(value, str) or (self.choices and value not in self.choices):
+                raise ConfigError(f"{where}: allowed {self.range_text()}")
+            return value
+        if self.kind is bool:
+            if not isinstance(value, bool):
+                raise ConfigError(f"{where}: must be true or false")
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{where}: must be a number in {self.range_text()}")
+        if self.kind is int and not float(value).is_integer():
+            raise ConfigError(f"{where}: must be an integer in {self.range_text()}")
+        v = self.kind(value)
+        if not math.isfinite(v) and not (v == math.inf and self.hi == math.inf):
+            raise ConfigError(f"{where}: must be finite, in {self.range_text()}")
+        if v < self.lo or v > self.hi or (self.lo_open and v <= self.lo):
+            raise ConfigError(f"{where}: out of range, allowed {self.range_text()}")
+        return v
+
+
+def _coeffs(prefix: str, what: str) -> list[ParamSpec]:
+    pos = dict(lo=0.0, lo_open=True)
+    nonneg = dict(lo=0.0)
+    return [
+        ParamSpec(f"{prefix}.m11", float, f"{what} surge inertia m11 [kg]", **pos),
+        ParamSpec(f"{prefix}.m22", float, f"{what} heave inertia m22 [kg]", **pos),
+        ParamSpec(f"{prefix}.m33", float, f"{what} pitch inertia m33 [kg m^2]", **pos),
+        ParamSpec(f"{prefix}.d11", float, f"{what} linear surge damping d11 [kg/s]", **nonneg),
+        ParamSpec(f"{prefix}.d22", float, f"{what} linear heave damping d22 [kg/s]", **nonneg),
+        ParamSpec(f"{prefix}.d33", float, f"{what} linear pitch damping d33 [kg m^2/s]", **nonneg),
+        ParamSpec(f"{prefix}.du2", float, f"{what} quadratic surge damping du2 [kg/m]", **nonneg),
+        ParamSpec(f"{prefix}.du3", float, f"{what} cubic surge damping du3 [kg s/m^2]", **nonneg),
+        ParamSpec(f"{prefix}.dw2", float, f"{what} quadratic heave damping dw2 [kg/m]", **nonneg),
+        ParamSpec(f"{prefix}.dw3", float, f"{what} cubic heave damping dw3 [kg s/m^2]", **nonneg),
+        ParamSpec(f"{prefix}.dq2", float, f"{what} quadratic pitch damping dq2 [kg m^2]", **nonneg),
+        ParamSpec(f"{prefix}.dq3", float, f"{what} cubic pitch damping dq3 [kg m^2 s]", **nonneg),
+        ParamSpec(f"{prefix}.B", float, f"{what} buoyancy B [N]", **nonneg),
+        ParamSpec(f"{prefix}.l_cb", float, f"{what} metacentric height l_cb [m]", **nonneg),
+    ]
+
+
+def _build_schema() -> dict[str, ParamSpec]:
+    gain = dict(lo=0.0, lo_open=True)
+    specs = [
+        ParamSpec("scenario.duration", float, "scenario length [s]", lo=0.0, lo_open=True, hi=1e6),
+        ParamSpec("scenario.t_ss", float, "start of the steady-state window for metrics [s]",
+                  lo=0.0),
+        ParamSpec("sim.dt", float, "control period = sim publish period [s]", lo=1e-4, hi=1.0),
+        ParamSpec("sim.substeps", int, "RK4 substeps per control period", lo=1, hi=1000),
+        ParamSpec("sim.mode", str, "lockstep or realtime", choices=("lockstep", "realtime")),
+        ParamSpec("sim.real_time_factor", float, "realtime mode: sim seconds per wall second",
+                  lo=0.0, lo_open=True, hi=1000.0),
+        ParamSpec("sim.wrench_timeout", float,
+                  "lockstep: wall seconds to wait for a wrench before warning [s]",
+                  lo=0.0, lo_open=True, hi=3600.0),
+        ParamSpec("sim.max_depth", float, "envelope: the run ends below this depth [m]",
+                  lo=0.0, lo_open=True),
+        ParamSpec("sim.max_pitch", float, "envelope: the run ends beyond this |theta| [rad]",
+                  lo=0.0, lo_open=True, hi=math.pi),
+        *_coeffs("plant", "true"),
+        *_coeffs("nominal", "nominal"),
+        ParamSpec("disturbance.tau_Ex", float, "inertial x disturbance amplitude, eq. (31) [N]"),
+        ParamSpec("disturbance.tau_Ez", float, "inertial z disturbance amplitude [N]"),
+        ParamSpec("disturbance.tau_Eq", float, "pitch disturbance amplitude [N m]"),
+        ParamSpec("disturbance.amplitude", float, "relative ripple a of f(t) = 1 + a sin(wt + phi)",
+                  lo=0.0),
+        ParamSpec("disturbance.omega", float, "ripple frequency w [rad/s]", lo=0.0),
+        ParamSpec("disturbance.phase", float, "ripple phase phi [rad]"),
+        ParamSpec("initial.x", float, "initial x [m]"),
+        ParamSpec("initial.z", float, "initial depth z [m]"),
+        ParamSpec("initial.theta", float, "initial pitch [rad]", lo=-math.pi / 2, hi=math.pi / 2),
+        ParamSpec("initial.u", float, "initial surge speed [m/s]", lo=0.0, lo_open=True),
+        ParamSpec("initial.w", float, "initial heave speed [m/s]"),
+        ParamSpec("initial.q", float, "initial pitch rate [rad/s]"),
+        ParamSpec("path.type", str, "path shape", choices=("tanh", "line", "sine")),
+        ParamSpec("path.tanh.z0", float, "tanh path: mean depth z0 [m]"),
+        ParamSpec("path.tanh.a", float, "tanh path: relative depth step a"),
+        ParamSpec("path.tanh.s_c", float, "tanh path: centre of the step [m]"),
+        ParamSpec("path.tanh.width", float, "tanh path: step width [m]", **gain),
+        ParamSpec("path.line.x0", float, "line path: start x [m]"),
+        ParamSpec("path.line.z0", float, "line path: start depth [m]"),
+        ParamSpec("path.line.gamma", float, "line path: elevation angle, rising positive [rad]",
+                  lo=-1.4, hi=1.4),
+        ParamSpec("path.sine.z0", float, "sine path: mean depth [m]"),
+        ParamSpec("path.sine.amplitude", float, "sine path: amplitude [m]", lo=0.0),
+        ParamSpec("path.sine.wavelength", float, "sine path: wavelength [m]", **gain),
+        ParamSpec("path.sine.phase", float, "sine path: phase [rad]"),
+        ParamSpec("guidance.k1", float, "along-track gain k1 of eq. (14) [1/s]", **gain),
+        ParamSpec("guidance.k2", float, "elevation gain k2 of eq. (14) [1/s]", **gain),
+        ParamSpec("guidance.delta_z", float, "LOS look-ahead delta_z of eq. (11) [m]", **gain),
+        ParamSpec("guidance.gamma", float,
+                  "cross-term weight of V1 (1 = paper's eq. (12)) [rad^2/m^2]", **gain),
+        ParamSpec("guidance.U_d", float, "desired resultant speed U_d [m/s]", **gain),
+        ParamSpec("guidance.diff_omega", float,
+                  "bandwidth of the alpha_dot / q_d_dot differentiators [rad/s]", **gain),
+        ParamSpec("guidance.s0", float, "initial virtual-target parameter s(0)"),
+        ParamSpec("controller.law", str, "dynamics law", choices=("smc", "fsmc", "smc_bl")),
+        ParamSpec("controller.k3", float, "surge-speed gain k3 of eq. (23) [1/s]", **gain),
+        ParamSpec("controller.k4", float, "pitch-rate gain k4 of eq. (23) [1/s]", **gain),
+        ParamSpec("controller.kappa_u", float, "SMC surge gain (fsmc: kappa_u0) [m/s^2]", **gain),
+        ParamSpec("controller.kappa_q", float, "SMC pitch gain (fsmc: kappa_q0) [rad/s^2]", **gain),
+        ParamSpec("controller.tau_u_max", float, "surge force limit [N]", **gain),
+        ParamSpec("controller.tau_q_max", float, "pitch torque limit [N m]", **gain),
+        ParamSpec("controller.boundary_layer_u", float, "smc_bl: boundary layer on u_e [m/s]",
+                  **gain),
+        ParamSpec("controller.boundary_layer_q", float, "smc_bl: boundary layer on q_e [rad/s]",
+                  **gain),
+        ParamSpec("controller.state_timeout", float,
+                  "realtime: wall seconds without state before a zero wrench [s]", **gain),
+        ParamSpec("fuzzy.kappa_u_min", float, "lower bound of kappa_u [m/s^2]", lo=0.0),
+        ParamSpec("fuzzy.kappa_u_max", float, "upper bound of kappa_u [m/s^2]", **gain),
+        ParamSpec("fuzzy.kappa_q_min", float, "lower bound of kappa_q [rad/s^2]", lo=0.0),
+        ParamSpec("fuzzy.kappa_q_max", float, "upper bound of kappa_q [rad/s^2]", **gain),
+        ParamSpec("fuzzy.input_scale_u", float, "u_e u_e_dot mapped to 1 [m^2/s^3]", **gain),
+        ParamSpec("fuzzy.input_scale_q", float, "q_e q_e_dot mapped to 1 [rad^2/s^3]", **gain),
+        ParamSpec("fuzzy.rate_u", float, "kappa_u rate at full fuzzy output [m/s^3]", **gain),
+        ParamSpec("fuzzy.rate_q", float, "kappa_q rate at full fuzzy output [rad/s^3]", **gain),
+        ParamSpec("fuzzy.width", float, "Gaussian set width on the normalised input",
+                  lo=0.0, lo_open=True, hi=2.0),
+    ]
+    return {s.name: s for s in specs}
+
+
+SCHEMA: dict[str, ParamSpec] = _build_schema()
+
+
+def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Flatten nested mappings into dotted keys, as ROS 2 does for params files."""
+    out: dict[str, Any] = {}
+    for key, value in tree.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(flatten(value, name + "."))
+        else:
+            out[name] = value
+    return out
+
+
+def validate(values: Mapping[str, Any], names: Iterable[str] | None = None) -> dict[str, Any]:
+    """Check ``names`` (default: the whole schema) in ``values``; return them coerced.
+
+    Cross-parameter rules (bounds ordering) are checked too.
+    """
+    wanted = list(SCHEMA) if names is None else list(names)
+    out: dict[str, Any] = {}
+    for name in wanted:
+        if name not in values:
+            raise ConfigError(f"parameter '{name}' is missing ({SCHEMA[name].description})")
+        out[name] = SCHEMA[name].check(values[name])
+    for lo, hi in (("fuzzy.kappa_u_min", "fuzzy.kappa_u_max"),
+                   ("fuzzy.kappa_q_min", "fuzzy.kappa_q_max")):
+        if lo in out and hi in out and out[lo] > out[hi]:
+            raise ConfigError(f"parameter '{lo}' = {out[lo]!r} exceeds '{hi}' = {out[hi]!r}")
+    return out
+
+
+def read_params_file(path: str | Path, node_name: str | None = None) -> dict[str, Any]:
+    """Flattened parameters of a ROS 2 params file: ``/**`` then the node's own section.
+
+    With ``node_name=None`` every section is merged in file order.
+    """
+    path = Path(path)
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise ConfigError(f"config file '{path}': {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"config file '{path}': not valid YAML ({exc})") from None
+    if not isinstance(doc, dict):
+        raise ConfigError(f"config file '{path}': expected a ROS 2 params file mapping")
+    merged: dict[str, Any] = {}
+    for section, body in doc.items():
+        if node_name is not None and section not in ("/**", node_name, f"/{node_name}"):
+            continue
+        if not isinstance(body, dict) or "ros__parameters" not in body:
+            raise ConfigError(f"config file '{path}': section '{section}' has no ros__parameters")
+        merged.update(flatten(body["ros__parameters"]))
+    return merged
+
+
+def load_params_file(path: str | Path, overrides: Mapping[str, Any] | None = None
+                     ) -> dict[str, Any]:
+    """Read, apply ``overrides`` (dotted keys) and validate the whole schema."""
+    values = read_params_file(path)
+    values.update(overrides or {})
+    unknown = sorted(k for k in values if k not in SCHEMA and k != "use_sim_time")
+    if unknown:
+        raise ConfigError(f"config file '{path}': unknown parameter '{unknown[0]}'")
+    return validate(values)
+
+
+def section(values: Mapping[str, Any], prefix: str) -> dict[str, Any]:
+    """The parameters under ``prefix.`` with the prefix stripped."""
+    p = prefix + "."
+    return {k[len(p):]: v for k, v in values.items() if k.startswith(p)}
+
+
+def default_config_path() -> Path:
+    """The paper's scenario file: the source tree's copy, else the installed auv_bringup share."""
+    for parent in Path(__file__).resolve().parents:
+        candidate = parent / "auv_bringup" / "config" / "paper_scenario.yaml"
+        if candidate.is_file():
+            return candidate
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        share = Path(get_package_share_directory("auv_bringup"))
+    except Exception as exc:  # noqa: BLE001 - PackageNotFoundError, or no ament index at all
+        raise ConfigError(f"no default config: auv_bringup not found ({exc}); "
+                          "pass --config FILE") from None
+    return share / "config" / "paper_scenario.yaml"

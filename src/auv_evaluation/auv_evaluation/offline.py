@@ -1,0 +1,53 @@
+"""auv-offline: run the closed loop in-process and print the metrics JSON."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from auv_common.config import ConfigError, default_config_path, load_params_file
+
+from auv_evaluation.closed_loop import run_closed_loop
+from auv_evaluation.metrics import compute_metrics, spec_failures
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="auv-offline", description=__doc__)
+    ap.add_argument("--config", type=Path, default=None, help="ROS 2 params file")
+    ap.add_argument("--law", choices=("smc", "fsmc", "smc_bl"), default=None)
+    ap.add_argument("--compare", action="store_true", help="run smc and fsmc")
+    ap.add_argument("--duration", type=float, default=None, help="override scenario.duration [s]")
+    ap.add_argument("--path", choices=("tanh", "line", "sine"), default=None,
+                    help="override path.type")
+    ap.add_argument("--out", type=Path, default=None, help="write the JSON here too")
+    args = ap.parse_args(argv)
+    overrides = {}
+    if args.duration is not None:
+        overrides["scenario.duration"] = args.duration
+    if args.path is not None:
+        overrides["path.type"] = args.path
+    try:
+        cfg = load_params_file(args.config or default_config_path(), overrides)
+    except ConfigError as exc:
+        print(f"auv-offline: {exc}", file=sys.stderr)
+        return 2
+    laws = ["smc", "fsmc"] if args.compare else [args.law or str(cfg["controller.law"])]
+    results = []
+    for law in laws:
+        traj = run_closed_loop(cfg, law)
+        m = compute_metrics(traj, law, float(cfg["scenario.t_ss"]), float(cfg["guidance.U_d"]))
+        m["spec_failures"] = spec_failures(m)
+        results.append(m)
+    out = results if args.compare else results[0]
+    text = json.dumps(out, indent=2)
+    print(text)
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,168 @@
+"""Dynamics controller of eq. (24) on the nominal model, with SMC, FSMC or boundary-layer SMC.
+
+ROS-free. ``law``:
+- ``smc``: fixed kappa_u, kappa_q and the discontinuous sgn of eq. (24);
+- ``fsmc``: kappa_u, kappa_q tuned by fuzzy logic, eq. (29); still sgn;
+- ``smc_bl``: fixed gains, sgn replaced by sat(e / phi) (a boundary layer; not in the paper).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, NamedTuple, Protocol, Sequence
+
+from auv_common.config import section
+from auv_common.vehicle import Coefficients
+
+from auv_fsmc_controller.fuzzy import FuzzyGain
+
+LAWS = ("smc", "fsmc", "smc_bl")
+
+
+class NominalModel(Protocol):
+    """The coefficient fields eq. (24) reads (auv_common.vehicle.Coefficients fits)."""
+
+    m11: float
+    m22: float
+    m33: float
+    d11: float
+    d33: float
+    du2: float
+    du3: float
+    dq2: float
+    dq3: float
+    B: float
+    l_cb: float
+
+
+class Reference(Protocol):
+    """What eq. (24) needs from the guidance (auv_los_guidance GuidanceOutput fits)."""
+
+    alpha: float
+    alpha_dot: float
+    u_d: float
+    u_d_dot: float
+    q_d: float
+    q_d_dot: float
+    sigma: float  # nu_e - nu_los
+
+
+def sgn(x: float) -> float:
+    """Sign with sgn(0) = 0."""
+    return (x > 0.0) - (x < 0.0)
+
+
+def sat(x: float) -> float:
+    return max(-1.0, min(1.0, x))
+
+
+@dataclass(frozen=True)
+class ControllerGains:
+    k3: float  # 1/s, surge-speed gain of eq. (23)
+    k4: float  # 1/s, pitch-rate gain of eq. (23)
+    kappa_u: float  # m/s^2, SMC gain (fsmc: initial value kappa_u0)
+    kappa_q: float  # rad/s^2, SMC gain (fsmc: initial value kappa_q0)
+    gamma: float  # cross-term weight of V1 (guidance.gamma); eq. (24) feeds back sigma / gamma
+    tau_u_max: float  # N, actuator limit (inf: none)
+    tau_q_max: float  # N m
+    boundary_layer_u: float = 0.01  # m/s, smc_bl only
+    boundary_layer_q: float = 0.005  # rad/s, smc_bl only
+
+
+@dataclass(frozen=True)
+class FuzzyTuning:
+    kappa_u_min: float
+    kappa_u_max: float
+    kappa_q_min: float
+    kappa_q_max: float
+    input_scale_u: float  # m^2/s^3
+    input_scale_q: float  # rad^2/s^3
+    rate_u: float  # m/s^3
+    rate_q: float  # rad/s^3
+    width: float  # Gaussian width on the normalised input
+
+
+class ControlOutput(NamedTuple):
+    tau_u: float  # N, after saturation
+    tau_q: float  # N m, after saturation
+    u_e: float  # m/s
+    q_e: float  # rad/s
+    kappa_u: float
+    kappa_q: float
+    delta_kappa_u: float
+    delta_kappa_q: float
+    saturated_u: bool
+    saturated_q: bool
+
+
+def _clip(value: float, limit: float) -> tuple[float, bool]:
+    if value > limit:
+        return limit, True
+    if value < -limit:
+        return -limit, True
+    return value, False
+
+
+class DynamicsController:
+    """Eq. (24). Call :meth:`update` once per control step."""
+
+    def __init__(self, nominal: NominalModel, gains: ControllerGains, law: str,
+                 fuzzy: FuzzyTuning | None = None) -> None:
+        if law not in LAWS:
+            raise ValueError(f"controller.law: unknown law {law!r}; allowed: {list(LAWS)}")
+        if law == "fsmc" and fuzzy is None:
+            raise ValueError("controller.law: 'fsmc' needs the fuzzy tuning parameters")
+        self.n = nominal
+        self.g = gains
+        self.law = law
+        self._t: float | None = None
+        self.kappa_u = gains.kappa_u
+        self.kappa_q = gains.kappa_q
+        self._fuzzy_u = self._fuzzy_q = None
+        if law == "fsmc":
+            f = fuzzy
+            self._fuzzy_u = FuzzyGain(gains.kappa_u, f.kappa_u_min, f.kappa_u_max,
+                                      f.input_scale_u, f.rate_u, f.width)
+            self._fuzzy_q = FuzzyGain(gains.kappa_q, f.kappa_q_min, f.kappa_q_max,
+                                      f.input_scale_q, f.rate_q, f.width)
+
+    def _switch(self, e: float, layer: float) -> float:
+        return sat(e / layer) if self.law == "smc_bl" else sgn(e)
+
+    def update(self, t: float, state: Sequence[float], ref: Reference) -> ControlOutput:
+        """Wrench (tau_u, tau_q) for the state (x, z, theta, u, w, q) at time t [s]."""
+        n, g = self.n, self.g
+        h = 0.0 if self._t is None else t - self._t
+        self._t = t
+        _, _, theta, u, w, q = state
+        u_e = u - ref.u_d
+        q_e = q - ref.q_d
+        d_ku = d_kq = 0.0
+        if self._fuzzy_u is not None:
+            self.kappa_u = self._fuzzy_u.update(h, u_e)  # eq. (29)
+            self.kappa_q = self._fuzzy_q.update(h, q_e)
+            d_ku, d_kq = self._fuzzy_u.delta, self._fuzzy_q.delta
+        tau_u = (n.m22 * w * q + (n.d11 + n.du2 * abs(u) + n.du3 * u * u) * u
+                 + n.m11 * (ref.u_d_dot - (g.k3 + ref.alpha_dot * math.tan(ref.alpha)) * u_e
+                            - self.kappa_u * self._switch(u_e, g.boundary_layer_u)))  # eq. (24)
+        tau_q = (-(n.m22 - n.m11) * u * w + n.B * n.l_cb * math.sin(theta)
+                 + (n.d33 + n.dq2 * abs(q) + n.dq3 * q * q) * q
+                 + n.m33 * (ref.q_d_dot - g.k4 * q_e - ref.sigma / g.gamma
+                            - self.kappa_q * self._switch(q_e, g.boundary_layer_q)))
+        tau_u, sat_u = _clip(tau_u, g.tau_u_max)
+        tau_q, sat_q = _clip(tau_q, g.tau_q_max)
+        return ControlOutput(tau_u, tau_q, u_e, q_e, self.kappa_u, self.kappa_q,
+                             d_ku, d_kq, sat_u, sat_q)
+
+
+def controller_from_config(cfg: Mapping[str, object], law: str | None = None
+                           ) -> DynamicsController:
+    """Eq. (24) on the nominal model of a validated flat config; ``law`` overrides the file."""
+    c = section(cfg, "controller")
+    gains = ControllerGains(c["k3"], c["k4"], c["kappa_u"], c["kappa_q"],
+                            float(cfg["guidance.gamma"]), c["tau_u_max"], c["tau_q_max"],
+                            c["boundary_layer_u"], c["boundary_layer_q"])
+    fuzzy = FuzzyTuning(**section(cfg, "fuzzy"))
+    return DynamicsController(Coefficients.from_mapping(section(cfg, "nominal")), gains,
+                              law or str(c["law"]), fuzzy)

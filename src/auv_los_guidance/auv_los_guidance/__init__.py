@@ -1,0 +1,1 @@
+"""auv_los_guidance."""

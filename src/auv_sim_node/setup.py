@@ -1,0 +1,24 @@
+from setuptools import find_packages, setup
+
+package_name = 'auv_sim_node'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='AUV FSMC maintainers',
+    maintainer_email='maintainers@auv-fsmc.invalid',
+    description='Vertical-plane AUV plant simulator node (eqs. 1, 3, 31).',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'sim_node = auv_sim_node.sim_node:main',
+        ],
+    },
+)
