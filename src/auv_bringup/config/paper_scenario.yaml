@@ -13,6 +13,7 @@
       mode: lockstep         # lockstep | realtime
       real_time_factor: 1.0  # realtime mode only
       wrench_timeout: 5.0    # s wall, lockstep: warn when no wrench arrives
+      wait_subscribers: 2    # lockstep: guidance + controller (the run scripts add the recorder)
       max_depth: 1000.0      # m, envelope
       max_pitch: 1.4         # rad, envelope (|theta|)
     plant:                   # true coefficients, Table 3

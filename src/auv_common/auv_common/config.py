@@ -95,6 +95,8 @@ def _build_schema() -> dict[str, ParamSpec]:
         ParamSpec("sim.wrench_timeout", float,
                   "lockstep: wall seconds to wait for a wrench before warning [s]",
                   lo=0.0, lo_open=True, hi=3600.0),
+        ParamSpec("sim.wait_subscribers", int,
+                  "lockstep: start once /auv/state has this many subscribers", lo=0, hi=100),
         ParamSpec("sim.max_depth", float, "envelope: the run ends below this depth [m]",
                   lo=0.0, lo_open=True),
         ParamSpec("sim.max_pitch", float, "envelope: the run ends beyond this |theta| [rad]",

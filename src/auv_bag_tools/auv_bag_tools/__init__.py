@@ -1,0 +1,1 @@
+"""Recorder and replay of the AUV suite topics (rosbag2, MCAP storage)."""

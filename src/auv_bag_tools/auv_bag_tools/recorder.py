@@ -1,0 +1,106 @@
+"""recorder: write every suite topic to a rosbag2 folder (MCAP storage) as received.
+
+Usage: recorder --out DIR [--ros-args ...]. Serialized bytes from raw subscriptions
+go straight into the bag (no decode / re-encode). A chunk is closed at least every
+``--flush`` wall seconds so a crash loses little. On /sim/status "done" (or an
+envelope end) the recorder keeps listening for ``--grace`` seconds, then closes the
+bag and exits 0; SIGINT / SIGTERM also close it cleanly.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from auv_common.ros_runtime import SuiteNode, run_node
+from rclpy.clock import Clock, ClockType
+from rclpy.serialization import deserialize_message
+from rclpy.utilities import remove_ros_args
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from auv_common import ros_io
+
+
+def ros_type_name(msg_type: type) -> str:
+    """'nav_msgs/msg/Odometry' for the Odometry class."""
+    module = msg_type.__module__.split(".")[0]
+    return f"{module}/msg/{msg_type.__name__}"
+
+
+class BagWriter:
+    """A rosbag2 MCAP writer for the suite topics, flushing chunks on demand."""
+
+    def __init__(self, path: Path, topics: dict[str, type]) -> None:
+        typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.open()
+        self.connections = {topic: self.writer.add_connection(
+            topic, ros_type_name(t), typestore=typestore) for topic, t in topics.items()}
+        self.counts = dict.fromkeys(topics, 0)
+        self.closed = False
+
+    def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
+        self.writer.write(self.connections[topic], timestamp_ns, data)
+        self.counts[topic] += 1
+
+    def flush(self) -> None:
+        """Close the pending MCAP chunk and push it to the OS (bounds loss on a crash)."""
+        storage = self.writer.storage
+        if storage is not None and storage.chunk.bio.tell():  # rosbags McapWriter internals
+            storage.close_chunk()
+            storage.bio.flush()
+
+    def close(self) -> None:
+        if not self.closed:
+            self.closed = True
+            self.writer.close()
+
+
+class RecorderNode(SuiteNode):
+    def __init__(self, out: Path, flush_period: float, grace: float) -> None:
+        super().__init__("recorder")
+        self.bag = BagWriter(out, ros_io.SUITE_TOPICS)
+        self.grace = grace
+        self.done_at: float | None = None
+        for topic, msg_type in ros_io.SUITE_TOPICS.items():
+            self.create_subscription(msg_type, topic,
+                                     lambda data, topic=topic: self.on_raw(topic, data),
+                                     ros_io.qos_for(topic), raw=True)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(flush_period, self.on_flush, clock=steady)
+        self.get_logger().info(f"recording {len(ros_io.SUITE_TOPICS)} topics to {out}")
+
+    def on_raw(self, topic: str, data: bytes) -> None:
+        self.bag.write(topic, time.time_ns(), data)
+        if topic == ros_io.TOPIC_STATUS and self.done_at is None:
+            if deserialize_message(data, ros_io.String).data != ros_io.STATUS_RUNNING:
+                self.done_at = time.monotonic()
+
+    def on_flush(self) -> None:
+        self.bag.flush()
+        if self.done_at is not None and time.monotonic() - self.done_at > self.grace:
+            self.finish(0)
+
+    def close(self) -> None:
+        self.bag.close()
+        total = sum(self.bag.counts.values())
+        self.get_logger().info(f"bag closed: {total} messages")
+
+
+def main(args: list[str] | None = None) -> int:
+    argv = sys.argv if args is None else args
+    ap = argparse.ArgumentParser(prog="recorder", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, required=True, help="bag folder to create")
+    ap.add_argument("--flush", type=float, default=0.5, help="chunk flush period [s wall]")
+    ap.add_argument("--grace", type=float, default=0.5,
+                    help="seconds to keep recording after the run ends")
+    opts = ap.parse_args(remove_ros_args(argv)[1:])
+    if opts.out.exists():
+        print(f"recorder: --out {opts.out} exists already; refusing to overwrite",
+              file=sys.stderr)
+        return 2
+    opts.out.parent.mkdir(parents=True, exist_ok=True)
+    return run_node(lambda: RecorderNode(opts.out, opts.flush, opts.grace), argv)

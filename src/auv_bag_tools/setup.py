@@ -1,0 +1,25 @@
+from setuptools import find_packages, setup
+
+package_name = 'auv_bag_tools'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='AUV FSMC maintainers',
+    maintainer_email='maintainers@auv-fsmc.invalid',
+    description='Recorder (rosbag2 MCAP) and replay for the AUV suite topics.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'recorder = auv_bag_tools.recorder:main',
+            'auv-replay = auv_bag_tools.replay:main',
+        ],
+    },
+)

@@ -1,0 +1,79 @@
+"""rclpy glue shared by every node: parameters from the schema, and the main() lifecycle."""
+
+from __future__ import annotations
+
+import sys
+from typing import Any, Callable, Iterable
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from auv_common.config import SCHEMA, ConfigError, validate
+
+
+def schema_names(prefixes: Iterable[str]) -> list[str]:
+    """Schema parameters equal to or under any of the prefixes."""
+    prefixes = tuple(prefixes)
+    return [n for n in SCHEMA if any(n == p or n.startswith(p + ".") for p in prefixes)]
+
+
+def declare_and_validate(node: Node, prefixes: Iterable[str]) -> dict[str, Any]:
+    """Declare the schema parameters under ``prefixes`` on ``node`` and validate their values.
+
+    Raises ConfigError naming the first missing or bad parameter.
+    """
+    names = schema_names(prefixes)
+    for name in names:
+        spec = SCHEMA[name]
+        node.declare_parameter(name, None, ParameterDescriptor(
+            description=spec.description, additional_constraints=f"allowed {spec.range_text()}",
+            dynamic_typing=True, read_only=True))
+    values = {}
+    for name in names:
+        value = node.get_parameter(name).value
+        if value is not None:
+            values[name] = value
+    return validate(values, names)
+
+
+class SuiteNode(Node):
+    """A node that can ask its main loop to stop with an exit code."""
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.finished = False
+        self.exit_code = 0
+
+    def finish(self, code: int = 0) -> None:
+        self.finished = True
+        self.exit_code = code
+
+
+def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None) -> int:
+    """Init rclpy, build the node, spin until it finishes or a signal arrives; exit code."""
+    rclpy.init(args=args if args is not None else sys.argv)
+    node = None
+    try:
+        node = factory()
+    except ConfigError as exc:
+        rclpy.logging.get_logger("auv").fatal(f"bad configuration: {exc}")
+        rclpy.try_shutdown()
+        return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok() and not node.finished:
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        code = node.exit_code
+        close = getattr(node, "close", None)
+        if close is not None:
+            close()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return code

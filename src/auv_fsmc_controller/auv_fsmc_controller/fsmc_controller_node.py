@@ -1,0 +1,104 @@
+"""fsmc_controller_node: dynamics law (24) over DDS, law smc | fsmc | smc_bl.
+
+Waits for /auv/state and the guidance messages (/guidance/los, /guidance/reference,
+/guidance/feedforward) of one stamp, then publishes /cmd/wrench with that stamp and
+/controller/gains. Non-finite inputs or outputs give a zero wrench, never a NaN.
+In realtime mode, no state for ``controller.state_timeout`` wall seconds gives a
+zero wrench and a warning.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from rclpy.clock import Clock, ClockType
+from std_msgs.msg import String
+
+from auv_common import ros_io
+from auv_fsmc_controller.controller import controller_from_config
+
+PARAMS = ("controller", "fuzzy", "nominal", "guidance.gamma", "sim.mode")
+PARTS = (ros_io.TOPIC_STATE, ros_io.TOPIC_LOS, ros_io.TOPIC_REFERENCE, ros_io.TOPIC_FEEDFORWARD)
+
+
+class FsmcControllerNode(SuiteNode):
+    def __init__(self) -> None:
+        super().__init__("fsmc_controller_node")
+        cfg = declare_and_validate(self, PARAMS)
+        self.controller = controller_from_config(cfg)
+        self.pub_wrench = self.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH,
+                                                ros_io.QOS_RELIABLE)
+        self.pub_gains = self.create_publisher(ros_io.Vector3Stamped, ros_io.TOPIC_GAINS,
+                                               ros_io.QOS_RELIABLE)
+        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_RELIABLE)
+        self.pending: dict[int, dict[str, object]] = {}
+        self.last_t_ns = -1
+        self.last_wrench: ros_io.WrenchStamped | None = None
+        self.rejected = 0
+        for topic in PARTS:
+            self.create_subscription(ros_io.SUITE_TOPICS[topic], topic,
+                                     lambda msg, topic=topic: self.on_part(topic, msg),
+                                     ros_io.QOS_RELIABLE)
+        self.state_timeout = cfg["controller.state_timeout"]
+        self.last_state_wall = time.monotonic()
+        self.stale = False
+        if cfg["sim.mode"] == "realtime":
+            self.create_timer(0.05, self.on_watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f"law {self.controller.law}")
+
+    def event(self, text: str) -> None:
+        self.rejected += 1
+        self.pub_events.publish(String(data=f"fsmc_controller_node: {text}"))
+        self.get_logger().warning(text, throttle_duration_sec=1.0)
+
+    def publish_zero(self, t_ns: int) -> None:
+        self.pub_wrench.publish(ros_io.wrench_msg(t_ns, 0.0, 0.0))
+
+    def on_part(self, topic: str, msg) -> None:
+        t_ns = ros_io.stamp_ns(msg.header.stamp)
+        if topic == ros_io.TOPIC_STATE:
+            self.last_state_wall = time.monotonic()
+            self.stale = False
+        if t_ns <= self.last_t_ns:
+            if t_ns == self.last_t_ns and topic == ros_io.TOPIC_STATE and self.last_wrench:
+                self.pub_wrench.publish(self.last_wrench)  # re-published state: same answer
+            return
+        parts = self.pending.setdefault(t_ns, {})
+        parts[topic] = msg
+        if len(parts) < len(PARTS):
+            return
+        for old in [k for k in self.pending if k <= t_ns]:
+            del self.pending[old]
+        self.last_t_ns = t_ns
+        self.compute(t_ns, parts)
+
+    def compute(self, t_ns: int, parts: dict[str, object]) -> None:
+        state = ros_io.state_from_msg(parts[ros_io.TOPIC_STATE])
+        ref = ros_io.ControllerReference(math.atan2(state[4], state[3]),
+                                         parts[ros_io.TOPIC_LOS], parts[ros_io.TOPIC_REFERENCE],
+                                         parts[ros_io.TOPIC_FEEDFORWARD])
+        if not (ros_io.all_finite(state) and ros_io.all_finite(ref.values())):
+            self.event(f"non-finite input at t_ns={t_ns}: zero wrench")
+            self.publish_zero(t_ns)
+            return
+        c = self.controller.update(t_ns * 1e-9, state, ref)
+        if not ros_io.all_finite((c.tau_u, c.tau_q)):
+            self.event(f"non-finite wrench computed at t_ns={t_ns}: zero wrench")
+            self.publish_zero(t_ns)
+            return
+        self.last_wrench = ros_io.wrench_msg(t_ns, c.tau_u, c.tau_q)
+        self.pub_wrench.publish(self.last_wrench)
+        self.pub_gains.publish(ros_io.gains_msg(t_ns, c.kappa_u, c.kappa_q,
+                                                c.saturated_u, c.saturated_q))
+
+    def on_watchdog(self) -> None:
+        if time.monotonic() - self.last_state_wall > self.state_timeout and not self.stale:
+            self.stale = True
+            self.event(f"no state for {self.state_timeout} s: zero wrench")
+            self.publish_zero(max(self.last_t_ns, 0))
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(FsmcControllerNode, args)

@@ -1,0 +1,74 @@
+"""los_guidance_node: LOS guidance over DDS.
+
+On every /auv/state it advances the virtual target and publishes /guidance/los
+(nu_LOS, s_dot, nu_e - nu_LOS), /guidance/reference (u_d, q_d), /guidance/feedforward
+(u_d_dot, q_d_dot, alpha_dot), /guidance/frenet_error and /guidance/virtual_target,
+all stamped with the state's stamp. A repeated stamp re-sends the cached output; a
+non-finite state or output holds the last good output; an older stamp is dropped.
+"""
+
+from __future__ import annotations
+
+from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from std_msgs.msg import String
+
+from auv_common import ros_io
+from auv_los_guidance.guidance import guidance_from_config
+
+PARAMS = ("path", "guidance")
+
+
+class LosGuidanceNode(SuiteNode):
+    def __init__(self) -> None:
+        super().__init__("los_guidance_node")
+        cfg = declare_and_validate(self, PARAMS)
+        self.guidance = guidance_from_config(cfg)
+        self.pubs = {topic: self.create_publisher(ros_io.SUITE_TOPICS[topic], topic,
+                                                  ros_io.QOS_RELIABLE)
+                     for topic in (ros_io.TOPIC_LOS, ros_io.TOPIC_REFERENCE,
+                                   ros_io.TOPIC_FEEDFORWARD, ros_io.TOPIC_FRENET_ERROR,
+                                   ros_io.TOPIC_VIRTUAL_TARGET)}
+        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_RELIABLE)
+        self.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, self.on_state,
+                                 ros_io.QOS_RELIABLE)
+        self.last_t_ns: int | None = None
+        self.last_good = None  # last finite GuidanceOutput
+        self.rejected = 0
+
+    def event(self, text: str) -> None:
+        self.rejected += 1
+        self.pub_events.publish(String(data=f"los_guidance_node: {text}"))
+        self.get_logger().warning(text, throttle_duration_sec=1.0)
+
+    def publish(self, t_ns: int, g) -> None:
+        for topic, msg in ros_io.guidance_msgs(t_ns, g).items():
+            self.pubs[topic].publish(msg)
+
+    def on_state(self, msg: ros_io.Odometry) -> None:
+        t_ns = ros_io.stamp_ns(msg.header.stamp)
+        if self.last_t_ns is not None and t_ns <= self.last_t_ns:
+            if t_ns == self.last_t_ns and self.last_good is not None:
+                self.publish(t_ns, self.last_good)  # re-published state: same answer
+            else:
+                self.event(f"state stamp {t_ns} ns older than {self.last_t_ns} ns: dropped")
+            return
+        state = ros_io.state_from_msg(msg)
+        g = None
+        if ros_io.all_finite(state):
+            g = self.guidance.update(t_ns * 1e-9, state)
+            if not ros_io.all_finite(g):
+                self.event(f"non-finite guidance output at t_ns={t_ns}: holding last output")
+                g = None
+        else:
+            self.event(f"non-finite state at t_ns={t_ns}: holding last output")
+        if g is None:
+            g = self.last_good
+        else:
+            self.last_good = g
+        self.last_t_ns = t_ns
+        if g is not None:
+            self.publish(t_ns, g)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(LosGuidanceNode, args)

@@ -1,0 +1,157 @@
+"""sim_node: the true plant over DDS. Publishes /clock and /auv/state, applies /cmd/wrench.
+
+lockstep: publish state k, wait for the wrench stamped k, integrate to k+1.
+realtime: a wall timer advances the plant at ``sim.real_time_factor`` holding the last wrench.
+The run ends at ``scenario.duration`` (status "done") or on an envelope breach.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from rclpy.clock import Clock, ClockType
+from std_msgs.msg import String
+
+from auv_common import ros_io
+from auv_sim_node.plant import plant_from_config
+
+PARAMS = ("scenario", "sim", "plant", "disturbance", "initial",
+          "controller.tau_u_max", "controller.tau_q_max")
+
+
+class SimNode(SuiteNode):
+    def __init__(self) -> None:
+        super().__init__("sim_node")
+        cfg = declare_and_validate(self, PARAMS)
+        self.plant = plant_from_config(cfg)
+        self.mode = cfg["sim.mode"]
+        self.dt_ns = int(round(cfg["sim.dt"] * 1e9))
+        self.n_steps = int(round(cfg["scenario.duration"] / cfg["sim.dt"]))
+        self.wait_subscribers = cfg["sim.wait_subscribers"]
+        self.wrench_timeout = cfg["sim.wrench_timeout"]
+        self.max_depth = cfg["sim.max_depth"]
+        self.max_pitch = cfg["sim.max_pitch"]
+        self.pub_clock = self.create_publisher(ros_io.Clock, ros_io.TOPIC_CLOCK,
+                                               ros_io.QOS_RELIABLE)
+        self.pub_state = self.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE,
+                                               ros_io.QOS_RELIABLE)
+        self.pub_status = self.create_publisher(String, ros_io.TOPIC_STATUS, ros_io.QOS_LATCHED)
+        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_RELIABLE)
+        self.create_subscription(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, self.on_wrench,
+                                 ros_io.QOS_RELIABLE)
+        self.k = 0
+        self.started = False
+        self.tau = (0.0, 0.0)  # held wrench (realtime), N and N m
+        self.rejected = 0
+        self.wait_since = time.monotonic()
+        self.warned = False
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        if self.mode == "lockstep":
+            self.create_timer(0.02, self.on_watchdog, clock=steady)
+        else:
+            period = cfg["sim.dt"] / cfg["sim.real_time_factor"]
+            self.create_timer(period, self.on_tick, clock=steady)
+        self.status(ros_io.STATUS_RUNNING)
+        self.get_logger().info(
+            f"{self.mode}: {self.n_steps} steps of {cfg['sim.dt']} s; "
+            f"waiting for {self.wait_subscribers} state subscribers")
+
+    # -- helpers -------------------------------------------------------------
+    def status(self, text: str) -> None:
+        self.pub_status.publish(String(data=text))
+
+    def event(self, text: str) -> None:
+        self.pub_events.publish(String(data=f"sim_node: {text}"))
+
+    def t_ns(self) -> int:
+        return self.k * self.dt_ns
+
+    def publish_state(self) -> None:
+        t_ns = self.t_ns()
+        self.pub_clock.publish(ros_io.clock_msg(t_ns))
+        self.pub_state.publish(ros_io.state_msg(t_ns, self.plant.state))
+        self.wait_since = time.monotonic()
+
+    def envelope_breach(self) -> str | None:
+        _, z, theta, *_ = self.plant.state
+        if not all(math.isfinite(v) for v in self.plant.state):
+            return "state is not finite"
+        if z < 0.0:
+            return f"surface breached (depth {z:.3f} m < 0)"
+        if z > self.max_depth:
+            return f"depth {z:.3f} m beyond sim.max_depth {self.max_depth} m"
+        if abs(theta) > self.max_pitch:
+            return f"|pitch| {abs(theta):.3f} rad beyond sim.max_pitch {self.max_pitch} rad"
+        return None
+
+    def advance(self, tau_u: float, tau_q: float) -> None:
+        """Integrate one period; end the run at the duration or on an envelope breach."""
+        self.plant.step(tau_u, tau_q)
+        self.k += 1
+        breach = self.envelope_breach()
+        if breach is not None:
+            self.get_logger().error(f"run aborted at t = {self.t_ns() * 1e-9:.2f} s: {breach}")
+            self.status(f"envelope: {breach}")
+            self.publish_state()
+            self.finish(3)
+        elif self.k >= self.n_steps:
+            self.publish_state()
+            self.get_logger().info(f"scenario done at t = {self.t_ns() * 1e-9:.2f} s "
+                                   f"({self.rejected} wrenches rejected)")
+            self.status(ros_io.STATUS_DONE)
+            self.finish(0)
+
+    # -- callbacks -----------------------------------------------------------
+    def on_watchdog(self) -> None:
+        if self.finished:
+            return
+        if not self.started:
+            if self.pub_state.get_subscription_count() >= self.wait_subscribers:
+                self.started = True
+                self.get_logger().info("subscribers matched; starting")
+                self.publish_state()
+            return
+        waited = time.monotonic() - self.wait_since
+        if waited > self.wrench_timeout:
+            if not self.warned:
+                self.get_logger().warning(
+                    f"no wrench for t = {self.t_ns() * 1e-9:.2f} s after {waited:.1f} s "
+                    "(wall); re-publishing the state and waiting")
+                self.event(f"wrench timeout at t_ns={self.t_ns()}")
+                self.warned = True
+            self.publish_state()
+
+    def on_wrench(self, msg: ros_io.WrenchStamped) -> None:
+        if self.finished:
+            return
+        tau = ros_io.wrench_from_msg(msg)
+        if not ros_io.all_finite(tau):
+            self.rejected += 1
+            self.event(f"non-finite wrench at t_ns={ros_io.stamp_ns(msg.header.stamp)}: "
+                       "held at zero")
+            tau = (0.0, 0.0)
+        if self.mode == "realtime":
+            self.tau = tau
+            return
+        if ros_io.stamp_ns(msg.header.stamp) != self.t_ns() or not self.started:
+            return  # an answer to an older state (e.g. a re-published one): ignore
+        if self.warned:
+            self.get_logger().info("wrench received again; resuming")
+            self.warned = False
+        self.advance(*tau)
+        if not self.finished:
+            self.publish_state()
+
+    def on_tick(self) -> None:
+        if self.finished:
+            return
+        if not self.started:
+            self.started = True
+        self.publish_state()
+        self.advance(*self.tau)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(SimNode, args)
