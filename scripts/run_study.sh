@@ -1,7 +1,47 @@
 #!/usr/bin/env bash
-# The paper's study: SMC vs FSMC on the paper's scenario; prints both laws' metrics.
-# Usage: scripts/run_study.sh [--config FILE]
-set -euo pipefail
+# The paper's study over DDS: for smc and fsmc, start the nodes (plus the recorder) on a
+# fresh ROS_DOMAIN_ID in lockstep, record runs/<timestamp>/<law>/, evaluate both bags and
+# print the metrics and the path of runs/<timestamp>/report.md.
+# usage: scripts/run_study.sh [--config FILE] [--duration S] [--out DIR]
+set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-source "$ROOT/scripts/setup_venv.sh"
-exec auv-offline --compare "$@"
+source "$ROOT/scripts/setup_venv.sh" || exit 1
+CONFIG="$ROOT/src/auv_bringup/config/paper_scenario.yaml"
+OUT="$ROOT/runs/$(date +%Y%m%d-%H%M%S)"
+ARGS=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --config) CONFIG="$2"; shift 2 ;;
+    --duration) ARGS+=(--duration "$2"); shift 2 ;;
+    --out) OUT="$2"; shift 2 ;;
+    -h|--help) sed -n '2,5p' "$0"; exit 0 ;;
+    *) echo "run_study.sh: unknown argument '$1'" >&2; exit 2 ;;
+  esac
+done
+[ -e "$OUT" ] && { echo "run_study.sh: $OUT exists already" >&2; exit 2; }
+mkdir -p "$OUT"
+CHILD=""
+trap 'echo "run_study.sh: interrupted" >&2; [ -n "$CHILD" ] && kill -TERM "$CHILD" 2>/dev/null; wait; exit 130' INT TERM
+base=$(( 10 + ($$ % 45) * 2 ))
+i=0
+for law in smc fsmc; do
+  domain=$(( base + i )); i=$((i + 1))
+  echo "study: $law over DDS (ROS_DOMAIN_ID=$domain), recording $OUT/$law" >&2
+  start=$EPOCHREALTIME
+  ROS_DOMAIN_ID=$domain "$ROOT/scripts/run_nodes.sh" --config "$CONFIG" --law "$law" \
+      --record "$OUT/$law" --log-dir "$OUT/log/$law" "${ARGS[@]}" >"$OUT/$law.log" 2>&1 &
+  CHILD=$!
+  wait "$CHILD"; rc=$?
+  CHILD=""
+  awk -v l="$law" -v r="$rc" -v a="$start" -v b="$EPOCHREALTIME" \
+      'BEGIN { printf "study: %s finished (exit %d) in %.1f s wall\n", l, r, b - a }' >&2
+  if [ "$rc" != 0 ]; then
+    echo "study: $law run failed; last lines of $OUT/$law.log:" >&2
+    tail -n 15 "$OUT/$law.log" >&2
+    exit 1
+  fi
+done
+echo "study: evaluating bags" >&2
+auv-evaluate "$OUT/smc" "$OUT/fsmc" --out "$OUT" > "$OUT/metrics_stdout.json" || exit 1
+grep -v '^report:' "$OUT/metrics_stdout.json"
+echo "report: $OUT/report.md"

@@ -19,6 +19,7 @@ setup(
     entry_points={
         'console_scripts': [
             'auv-offline = auv_evaluation.offline:main',
+            'auv-evaluate = auv_evaluation.evaluate:main',
         ],
     },
 )

@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from auv_common.ros_runtime import SuiteNode, run_node
+from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from rclpy.clock import Clock, ClockType
 from rclpy.serialization import deserialize_message
 from rclpy.utilities import remove_ros_args
@@ -22,6 +22,10 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from auv_common import ros_io
+
+# Parameters stored in the bag's metadata custom_data (auv.<name>) for the evaluator.
+RUN_INFO = ("controller.law", "scenario.duration", "scenario.t_ss", "sim.dt", "sim.mode",
+            "guidance.U_d", "path.type")
 
 
 def ros_type_name(msg_type: type) -> str:
@@ -33,9 +37,12 @@ def ros_type_name(msg_type: type) -> str:
 class BagWriter:
     """A rosbag2 MCAP writer for the suite topics, flushing chunks on demand."""
 
-    def __init__(self, path: Path, topics: dict[str, type]) -> None:
+    def __init__(self, path: Path, topics: dict[str, type],
+                 custom_data: dict[str, str] | None = None) -> None:
         typestore = get_typestore(Stores.ROS2_JAZZY)
         self.writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+        for key, value in (custom_data or {}).items():
+            self.writer.set_custom_data(key, value)
         self.writer.open()
         self.connections = {topic: self.writer.add_connection(
             topic, ros_type_name(t), typestore=typestore) for topic, t in topics.items()}
@@ -62,7 +69,9 @@ class BagWriter:
 class RecorderNode(SuiteNode):
     def __init__(self, out: Path, flush_period: float, grace: float) -> None:
         super().__init__("recorder")
-        self.bag = BagWriter(out, ros_io.SUITE_TOPICS)
+        run_info = declare_and_validate(self, RUN_INFO)
+        self.bag = BagWriter(out, ros_io.SUITE_TOPICS,
+                             {f"auv.{k}": str(v) for k, v in run_info.items()})
         self.grace = grace
         self.done_at: float | None = None
         for topic, msg_type in ros_io.SUITE_TOPICS.items():

@@ -58,7 +58,15 @@ def _fmt(key: str, value: object) -> str:
     if not math.isfinite(v):
         return str(v)
     _, fmt, scale = ROWS.get(key, (key, "{:.4g}", 1.0))
-    return fmt.format(v * scale)
+    v *= scale
+    if fmt == "{:.4g}" and abs(v) >= 1e4:
+        fmt = "{:.3e}"  # same digits in every cell of a row, no bare "3.38e+08"
+    return fmt.format(v)
+
+
+def _unit(key: str) -> str:
+    m = re.search(r"\[([^\]]+)\]$", ROWS.get(key, ("",))[0])
+    return f" {m.group(1)}" if m else ""
 
 
 def _verdict(m: Mapping) -> str:
@@ -69,9 +77,11 @@ def _verdict(m: Mapping) -> str:
     return "**pass**" if not fails else "**FAIL**: " + "; ".join(fails)
 
 
-def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]], align: str = "") -> str:
+    """GFM table; align holds one 'l' or 'r' per column (default: first left, rest right)."""
+    align = align or "l" + "r" * (len(header) - 1)
     lines = ["| " + " | ".join(header) + " |",
-             "|" + "|".join([":---"] + ["---:"] * (len(header) - 1)) + "|"]
+             "|" + "|".join(":---" if a == "l" else "---:" for a in align) + "|"]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     return "\n".join(lines)
 
@@ -101,7 +111,8 @@ def _comparison(smc: Mapping, fsmc: Mapping) -> tuple[str, bool]:
         ok = ok and holds
         rows.append([ROWS[key][0], _fmt(key, smc[key]), _fmt(key, fsmc[key]),
                      "∞" if math.isinf(r) else f"{r:.4g}", text, "yes" if holds else "**no**"])
-    table = _table(["quantity", "SMC", "FSMC", "SMC / FSMC", "criterion", "holds"], rows)
+    table = _table(["quantity", "SMC", "FSMC", "SMC / FSMC", "criterion", "holds"], rows,
+                   "lrrrll")
     return table, ok
 
 
@@ -115,7 +126,7 @@ def write_report(metrics: Sequence[Mapping], figures: Sequence[Path], out_path: 
     """Write the Markdown report (metrics, SPEC §5 verdicts, comparison, figures); return it."""
     out_path = Path(out_path)
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    bounds = ", ".join(f"{k} < {v:g}" for k, v in SPEC_BOUNDS.items())
+    bounds = ", ".join(f"{k} < {v:g}{_unit(k)}" for k, v in SPEC_BOUNDS.items())
     parts = [f"# {title}", ""]
     if notes:
         parts += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]
@@ -127,7 +138,8 @@ def write_report(metrics: Sequence[Mapping], figures: Sequence[Path], out_path: 
         verdict = ("All SPEC §5 comparison criteria hold." if ok
                    else "Some SPEC §5 comparison criteria do NOT hold.")
         parts += ["## SMC versus FSMC (SPEC §5 comparison)", "",
-                  "Same gains; steady-state window t ≥ t_ss.", "", table, "",
+                  "Ratios SMC / FSMC; total variation over t ≥ t_ss, energy over the whole "
+                  "run.", "", table, "",
                   f"**{verdict}**", ""]
     if figures:
         parts += ["## Figures", ""]
