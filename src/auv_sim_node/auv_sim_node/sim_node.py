@@ -19,6 +19,7 @@ from auv_sim_node.plant import plant_from_config
 
 PARAMS = ("scenario", "sim", "plant", "disturbance", "initial",
           "controller.tau_u_max", "controller.tau_q_max")
+MATCH_SETTLE = 0.5  # s wall between "subscribers matched" and the first state
 
 
 class SimNode(SuiteNode):
@@ -43,6 +44,7 @@ class SimNode(SuiteNode):
                                  ros_io.QOS_RELIABLE)
         self.k = 0
         self.started = False
+        self.matched_at: float | None = None
         self.tau = (0.0, 0.0)  # held wrench (realtime), N and N m
         self.rejected = 0
         self.wait_since = time.monotonic()
@@ -108,8 +110,11 @@ class SimNode(SuiteNode):
         if self.finished:
             return
         if not self.started:
-            if self.pub_state.get_subscription_count() >= self.wait_subscribers:
-                self.started = True
+            if self.matched_at is None:
+                if self.pub_state.get_subscription_count() >= self.wait_subscribers:
+                    self.matched_at = time.monotonic()
+            elif time.monotonic() - self.matched_at >= MATCH_SETTLE:
+                self.started = True  # discovery is asymmetric: the readers have matched us too
                 self.get_logger().info("subscribers matched; starting")
                 self.publish_state()
             return
