@@ -1,0 +1,139 @@
+"""Bags: evaluator errors on damaged bags, replay -> recorder round trip (real processes)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from auv_evaluation.bag import read_bag
+from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+CONFIG = ROOT / "src" / "auv_bringup" / "config" / "paper_scenario.yaml"
+DOMAIN = 60 + os.getpid() % 30  # this module's ROS_DOMAIN_ID (test_dds uses others)
+
+
+def _env(tmp: Path, domain: int) -> dict[str, str]:
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_LOG_DIR=str(tmp / "log"))
+    env["PATH"] = f"{BIN}:{env.get('PATH', '')}"
+    return env
+
+
+def _stop(procs: list[subprocess.Popen]) -> None:
+    for p in procs:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGINT)
+    deadline = time.monotonic() + 5
+    for p in procs:
+        try:
+            p.wait(max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+            subprocess.run([str(BIN / "fastdds"), "shm", "clean"], capture_output=True)
+
+
+@pytest.fixture(scope="module")
+def good_bag(tmp_path_factory) -> Path:
+    """A 5 s lockstep FSMC run recorded through run_nodes.sh."""
+    tmp = tmp_path_factory.mktemp("bag")
+    bag = tmp / "fsmc"
+    r = subprocess.run([str(ROOT / "scripts" / "run_nodes.sh"), "--law", "fsmc", "--duration", "5",
+                        "--record", str(bag)], env=_env(tmp, DOMAIN), capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    return bag
+
+
+def _evaluate(bag: Path, out: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([str(BIN / "auv-evaluate"), str(bag), "--out", str(out), "--t-ss", "1",
+                           "--no-figures"], capture_output=True, text=True, timeout=60)
+
+
+def test_good_bag_evaluates(good_bag: Path, tmp_path: Path) -> None:
+    r = _evaluate(good_bag, tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "fsmc_metrics.json").is_file()
+
+
+def _assert_one_line_error(r: subprocess.CompletedProcess, *needles: str) -> None:
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert "Traceback" not in r.stderr
+    for n in needles:
+        assert n in lines[0], lines[0]
+
+
+def test_truncated_bag_is_a_clear_error(good_bag: Path, tmp_path: Path) -> None:
+    bag = tmp_path / "truncated"
+    shutil.copytree(good_bag, bag)
+    mcap = next(bag.glob("*.mcap"))
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[: len(data) // 2])
+    _assert_one_line_error(_evaluate(bag, tmp_path / "out"), str(bag))
+
+
+def test_corrupt_bag_is_a_clear_error(good_bag: Path, tmp_path: Path) -> None:
+    bag = tmp_path / "corrupt"
+    shutil.copytree(good_bag, bag)
+    mcap = next(bag.glob("*.mcap"))
+    data = bytearray(mcap.read_bytes())
+    data[-4096:] = os.urandom(4096)  # summary and footer destroyed
+    mcap.write_bytes(bytes(data))
+    _assert_one_line_error(_evaluate(bag, tmp_path / "out"), str(bag))
+
+
+def test_not_a_bag_is_a_clear_error(tmp_path: Path) -> None:
+    _assert_one_line_error(_evaluate(tmp_path / "nothing", tmp_path / "out"), "nothing")
+
+
+def test_bag_missing_a_topic_is_named(good_bag: Path, tmp_path: Path) -> None:
+    bag = tmp_path / "no_wrench"
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with AnyReader([good_bag], default_typestore=store) as reader:
+        writer = Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP)
+        writer.open()
+        conns = {c.id: writer.add_connection(c.topic, c.msgtype, typestore=store)
+                 for c in reader.connections if c.topic != "/cmd/wrench"}
+        for c, stamp, raw in reader.messages():
+            if c.id in conns:
+                writer.write(conns[c.id], stamp, raw)
+        writer.close()
+    _assert_one_line_error(_evaluate(bag, tmp_path / "out"), "/cmd/wrench")
+
+
+def test_replay_to_recorder_round_trip_keeps_every_message(good_bag: Path, tmp_path: Path) -> None:
+    copy = tmp_path / "copy"
+    env = _env(tmp_path, DOMAIN + 1)
+    kw = dict(env=env, start_new_session=True, stderr=subprocess.PIPE, text=True)
+    rec = subprocess.Popen([str(BIN / "recorder"), "--out", str(copy), "--ros-args",
+                            "--params-file", str(CONFIG)], **kw)
+    rep = subprocess.Popen([str(BIN / "auv-replay"), str(good_bag), "--rate", "1",
+                            "--wait-subscribers", "1"], **kw)
+    try:
+        assert rep.wait(60) == 0, rep.stderr.read()
+        assert rec.wait(30) == 0, rec.stderr.read()  # ends itself after the replayed "done"
+    finally:
+        _stop([rec, rep])
+    a, b = read_bag(good_bag), read_bag(copy)
+    assert b.counts == a.counts
+    for topic in a.rows:
+        assert b.rows[topic] == a.rows[topic], topic
+    assert b.status == a.status
+
+
+def test_replay_rejects_unknown_topic(good_bag: Path, tmp_path: Path) -> None:
+    r = subprocess.run([str(BIN / "auv-replay"), str(good_bag), "--topics", "/not/recorded"],
+                       env=_env(tmp_path, DOMAIN + 2), capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2
+    assert "/not/recorded" in r.stderr
