@@ -30,6 +30,9 @@ def main(argv: list[str] | None = None) -> int:
         overrides["path.type"] = args.path
     try:
         cfg = load_params_file(args.config or default_config_path(), overrides)
+        if cfg["scenario.t_ss"] >= cfg["scenario.duration"]:
+            raise ConfigError(f"parameter 'scenario.t_ss' = {cfg['scenario.t_ss']} must be below "
+                              f"'scenario.duration' = {cfg['scenario.duration']} for the metrics")
     except ConfigError as exc:
         print(f"auv-offline: {exc}", file=sys.stderr)
         return 2
