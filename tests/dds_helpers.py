@@ -12,6 +12,7 @@ from __future__ import annotations
 import fcntl
 import math
 import os
+import re
 import signal
 import subprocess
 import tempfile
@@ -84,6 +85,7 @@ class Proc:
     out_path: Path
     err_path: Path
     t_start: float
+    t_start_wall: float = 0.0  # time.time() at start, to compare with ROS log stamps
     t_end: float | None = None
     signalled_at: float | None = None
     killed: bool = False
@@ -124,6 +126,15 @@ class Proc:
             return self.err_path.read_text(errors="replace")
         except OSError:
             return ""
+
+    def log_time(self, text: str) -> float | None:
+        """Wall time (s since the epoch) of the first ROS log line containing ``text``."""
+        for line in self.stderr().splitlines():
+            if text in line:
+                m = re.match(r"\[\w+\] \[(\d+\.\d+)\]", line)
+                if m:
+                    return float(m.group(1))
+        return None
 
     def stdout(self) -> str:
         try:
@@ -183,7 +194,7 @@ class DdsRunner:
         with open(out_path, "wb") as out, open(err_path, "wb") as err:
             popen = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=out, stderr=err,
                                      cwd=cwd, env=full_env, start_new_session=True)
-        proc = Proc(name, argv, popen, out_path, err_path, time.monotonic())
+        proc = Proc(name, argv, popen, out_path, err_path, time.monotonic(), time.time())
         self.procs.append(proc)
         return proc
 
@@ -334,6 +345,7 @@ class LockstepRun:
     bag: Path
     procs: dict[str, Proc]
     sim_wall: float  # s, sim process start to exit
+    logs: str = ""
 
 
 def run_lockstep(runner: DdsRunner, bag: Path, params: Mapping[str, object],
@@ -359,7 +371,7 @@ def run_lockstep(runner: DdsRunner, bag: Path, params: Mapping[str, object],
         runner.stop([gui, ctl, rec, sim])
     for p in (gui, ctl):
         assert not p.killed and p.rc == 0, f"{p.name} did not stop on SIGINT\n{runner.logs()}"
-    return LockstepRun(bag, procs, sim.wall)
+    return LockstepRun(bag, procs, sim.wall, runner.logs())
 
 
 # ------------------------------------------------------------------ bags
@@ -381,6 +393,18 @@ def read_mcap(bag: Path) -> dict[str, list[tuple[int, object]]]:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         for _schema, channel, message, decoded in reader.iter_decoded_messages():
             out.setdefault(channel.topic, []).append((message.log_time, decoded))
+    return out
+
+
+def missing_steps(contents, n: int, topics: Iterable[str], dt_ns: int = 10_000_000
+                  ) -> dict[str, str]:
+    """topic -> 'k missing: first indices' for each topic lacking one of the n steps."""
+    out = {}
+    for topic in topics:
+        have = {k // dt_ns for k in contents.rows.get(topic, {})}
+        miss = sorted(set(range(n)) - have)
+        if miss:
+            out[topic] = f"{len(miss)} missing, steps {miss[:12]}{' ...' if len(miss) > 12 else ''}"
     return out
 
 

@@ -13,6 +13,7 @@
       mode: lockstep         # lockstep | realtime
       real_time_factor: 1.0  # realtime mode only
       wrench_timeout: 5.0    # s wall, lockstep: warn when no wrench arrives
+      on_wrench_timeout: wait  # wait (warn once, re-send the state) | abort
       wait_subscribers: 2    # lockstep: guidance + controller (the run scripts add the recorder)
       max_depth: 1000.0      # m, envelope
       max_pitch: 1.4         # rad, envelope (|theta|)

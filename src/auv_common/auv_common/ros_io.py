@@ -69,8 +69,9 @@ SUITE_TOPICS: dict[str, type] = {
     TOPIC_EVENTS: String,
 }
 
-# Lockstep needs every message: reliable, and deep enough that a burst never drops one.
-QOS_RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+# Lockstep needs every message: reliable, and deep enough (writer and reader history) that
+# a slow reader (the recorder during a chunk flush) catches up instead of losing samples.
+QOS_RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                           reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.VOLATILE)
 # Status is latched so late joiners (scripts, recorder) still see the last word.

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import Any, Callable, Iterable
 
@@ -58,7 +59,8 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None) ->
     try:
         node = factory()
     except ConfigError as exc:
-        rclpy.logging.get_logger("auv").fatal(f"bad configuration: {exc}")
+        name = os.path.basename(sys.argv[0]) or "auv"
+        rclpy.logging.get_logger(name).fatal(f"bad configuration: {exc}")
         rclpy.try_shutdown()
         return 2
     executor = SingleThreadedExecutor()

@@ -66,34 +66,84 @@ class BagContents:
         self.counts: dict[str, int] = {}
         self.status: list[str] = []
         self.events: list[str] = []
+        self.state_receipts: list[tuple[int, int]] = []  # (bag receive ns, stamp ns) per state
+        self.recovered: str | None = None  # set when read without metadata / summary
+
+    def add(self, topic: str, receive_ns: int, msg) -> None:
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+        if topic == TOPIC_STATUS:
+            self.status.append(msg.data)
+        elif topic == TOPIC_EVENTS:
+            self.events.append(msg.data)
+        elif topic in EXTRACT:
+            stamp = _stamp(msg)
+            if topic == TOPIC_STATE:
+                self.state_receipts.append((receive_ns, stamp))
+            self.rows[topic][stamp] = EXTRACT[topic][1](msg)
 
 
-def read_bag(path: str | Path) -> BagContents:
-    """Decode the suite topics of a bag; raise BagError with a one-line reason."""
+def _reason(exc: Exception) -> str:
+    return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+
+
+def _read_indexed(path: Path, out: BagContents) -> None:
+    with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        for conn, receive_ns, raw in reader.messages():
+            out.add(conn.topic, receive_ns, reader.deserialize(raw, conn.msgtype))
+
+
+def _read_sequential(path: Path, out: BagContents) -> None:
+    """Read the .mcap record by record, keeping everything before a damaged tail."""
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    files = sorted(path.glob("*.mcap"))
+    if not files:
+        raise BagError(f"{path}: no metadata.yaml and no .mcap file: not a bag")
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    schemas: dict[int, str] = {}
+    channels: dict[int, tuple[str, str]] = {}
+    kept = 0
+    with files[0].open("rb") as f:
+        try:
+            for rec in StreamReader(f, validate_crcs=True).records:
+                if isinstance(rec, Schema):
+                    schemas[rec.id] = rec.name
+                elif isinstance(rec, Channel):
+                    channels[rec.id] = (rec.topic, schemas.get(rec.schema_id, ""))
+                elif isinstance(rec, Message) and rec.channel_id in channels:
+                    topic, msgtype = channels[rec.channel_id]
+                    out.add(topic, rec.log_time, typestore.deserialize_cdr(rec.data, msgtype))
+                    kept += 1
+            tail = "complete"
+        except Exception as exc:  # noqa: BLE001 - a truncated tail raises EndOfFile & co.
+            tail = f"damaged tail dropped ({_reason(exc)})"
+    out.recovered = f"read {kept} messages record by record from {files[0].name}; {tail}"
+
+
+def read_bag(path: str | Path, recover: bool = False, require: bool = True) -> BagContents:
+    """Decode the suite topics of a bag; raise BagError with a one-line reason.
+
+    A folder without metadata.yaml (a recorder that was killed) is read record by
+    record, keeping every complete chunk; ``recover=True`` does that for any bag.
+    ``require=False`` accepts a bag without the topics a trajectory needs.
+    """
     path = Path(path)
     if not path.exists():
         raise BagError(f"{path}: no such bag")
     out = BagContents(path)
     try:
-        with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
-            out.counts = {c.topic: c.msgcount for c in reader.connections}
-            wanted = [c for c in reader.connections
-                      if c.topic in EXTRACT or c.topic in (TOPIC_STATUS, TOPIC_EVENTS)]
-            for conn, _, raw in reader.messages(connections=wanted):
-                msg = reader.deserialize(raw, conn.msgtype)
-                if conn.topic == TOPIC_STATUS:
-                    out.status.append(msg.data)
-                elif conn.topic == TOPIC_EVENTS:
-                    out.events.append(msg.data)
-                else:
-                    out.rows[conn.topic][_stamp(msg)] = EXTRACT[conn.topic][1](msg)
+        if recover or not (path / "metadata.yaml").exists():
+            _read_sequential(path, out)
+        else:
+            _read_indexed(path, out)
     except BagError:
         raise
     except Exception as exc:  # noqa: BLE001 - rosbags raises many types for damaged bags
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise BagError(f"{path}: cannot read bag ({reason})") from None
+        raise BagError(f"{path}: cannot read bag ({_reason(exc)}); "
+                       "try auv-evaluate --recover to keep its intact part") from None
     missing = [t for t in REQUIRED_TOPICS if not out.rows[t]]
-    if missing:
+    if missing and require:
         raise BagError(f"{path}: topic {missing[0]} missing or empty")
     return out
 
@@ -117,6 +167,23 @@ def trajectory(contents: BagContents) -> dict[str, np.ndarray]:
     cols["sat_u"] = (bits & 1).astype(float)
     cols["sat_q"] = ((bits & 2) > 0).astype(float)
     return cols
+
+
+def stalls(contents: BagContents, threshold: float = 1.0) -> list[tuple[float, float]]:
+    """(sim time, wall seconds) of every wait longer than ``threshold`` between two states.
+
+    In lockstep a dead node stops the sim instead of skipping steps: this is where it shows.
+    """
+    first_rx: dict[int, int] = {}
+    for rx, stamp in contents.state_receipts:  # re-published states repeat a stamp
+        first_rx[stamp] = min(rx, first_rx.get(stamp, rx))
+    stamps = sorted(first_rx)
+    out = []
+    for a, b in zip(stamps, stamps[1:]):
+        wait = (first_rx[b] - first_rx[a]) * 1e-9
+        if wait > threshold:
+            out.append((round(a * 1e-9, 3), round(wait, 3)))
+    return out
 
 
 def stamp_gaps(t: np.ndarray, dt: float) -> list[tuple[float, float]]:

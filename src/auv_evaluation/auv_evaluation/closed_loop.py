@@ -7,16 +7,27 @@ uses: state k -> guidance -> controller -> plant step to k+1.
 from __future__ import annotations
 
 import math
+import struct
 from typing import Mapping
 
 import numpy as np
-from auv_fsmc_controller.controller import controller_from_config
-from auv_los_guidance.guidance import guidance_from_config
+from auv_fsmc_controller.controller import ControlOutput, controller_from_config
+from auv_los_guidance.guidance import GuidanceOutput, guidance_from_config
 from auv_sim_node.plant import plant_from_config
 
 COLUMNS = ("t", "x", "z", "theta", "u", "w", "q", "s", "s_dot", "x_F", "z_F", "nu_F", "kappa",
            "x_e", "z_e", "nu_e", "nu_los", "U", "alpha", "alpha_dot", "u_d", "u_d_dot", "q_d",
            "q_d_dot", "tau_u", "tau_q", "kappa_u", "kappa_q", "sat_u", "sat_q")
+
+
+# A log row is the raw concatenation (t, state, GuidanceOutput, ControlOutput): packed
+# straight into the preallocated array as native doubles (bools as 0.0 / 1.0), which is
+# cheaper than numpy converting a tuple per step; COLUMNS are picked out by name at the end.
+_ROW_FIELDS = ("t", "x", "z", "theta", "u", "w", "q", *GuidanceOutput._fields,
+               *ControlOutput._fields)
+_ROW = struct.Struct(f"{len(_ROW_FIELDS)}d")
+_ALIASES = {"sat_u": "saturated_u", "sat_q": "saturated_q"}
+_COLUMN_INDEX = tuple(_ROW_FIELDS.index(_ALIASES.get(name, name)) for name in COLUMNS)
 
 
 def run_closed_loop(cfg: Mapping[str, object], law: str | None = None,
@@ -28,18 +39,18 @@ def run_closed_loop(cfg: Mapping[str, object], law: str | None = None,
     dt = float(cfg["sim.dt"])
     T = float(cfg["scenario.duration"] if duration is None else duration)
     n = int(round(T / dt)) + 1
-    log = np.empty((n, len(COLUMNS)))
+    log = np.empty((n, len(_ROW_FIELDS)))
+    buf, row_size, pack_row = log.data, _ROW.size, _ROW.pack_into
+    guide, control, step, isfinite = guidance.update, controller.update, plant.step, math.isfinite
+    y = plant.state
     for k in range(n):
         t = k * dt
-        y = plant.state
-        g = guidance.update(t, y)
-        c = controller.update(t, y, g)
-        log[k] = (t, *y, g.s, g.s_dot, g.x_F, g.z_F, g.nu_F, g.kappa, g.x_e, g.z_e, g.nu_e,
-                  g.nu_los, g.U, g.alpha, g.alpha_dot, g.u_d, g.u_d_dot, g.q_d, g.q_d_dot,
-                  c.tau_u, c.tau_q, c.kappa_u, c.kappa_q, c.saturated_u, c.saturated_q)
+        g = guide(t, y)
+        c = control(t, y, g)
+        pack_row(buf, k * row_size, t, *y, *g, *c)
         if k < n - 1:
-            plant.step(c.tau_u, c.tau_q)
-            if not all(math.isfinite(v) for v in plant.state):
+            y = step(c.tau_u, c.tau_q)
+            if not all(map(isfinite, y)):
                 log = log[:k + 1]
                 break
-    return {name: log[:, i] for i, name in enumerate(COLUMNS)}
+    return {name: log[:, i] for name, i in zip(COLUMNS, _COLUMN_INDEX)}

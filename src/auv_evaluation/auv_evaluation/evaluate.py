@@ -17,7 +17,7 @@ from typing import Any
 
 import yaml
 
-from auv_evaluation.bag import BagError, read_bag, stamp_gaps, trajectory
+from auv_evaluation.bag import BagError, read_bag, stalls, stamp_gaps, trajectory
 from auv_evaluation.metrics import compute_metrics, spec_failures
 
 
@@ -31,11 +31,11 @@ def bag_run_info(path: Path) -> dict[str, str]:
     return {k[4:]: v for k, v in custom.items() if k.startswith("auv.")}
 
 
-def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None
-                 ) -> tuple[str, dict[str, Any], dict]:
+def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None,
+                 recover: bool = False) -> tuple[str, dict[str, Any], dict]:
     """(label, metrics + run facts, trajectory) of one bag; raises BagError."""
     info = bag_run_info(path)
-    contents = read_bag(path)
+    contents = read_bag(path, recover)
     traj = trajectory(contents)
     label = info.get("controller.law", path.name)
     t_ss = float(info.get("scenario.t_ss", 60.0)) if t_ss is None else t_ss
@@ -52,6 +52,8 @@ def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None
     metrics["gaps"] = stamp_gaps(traj["t"], dt)
     metrics["final_status"] = contents.status[-1] if contents.status else "unknown"
     metrics["events"] = len(contents.events)
+    metrics["stalls"] = stalls(contents)
+    metrics["recovered"] = contents.recovered
     return label, metrics, traj
 
 
@@ -61,12 +63,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, required=True, help="output folder")
     ap.add_argument("--t-ss", type=float, default=None, help="override the steady-state start [s]")
     ap.add_argument("--no-figures", action="store_true", help="metrics only")
+    ap.add_argument("--recover", action="store_true",
+                    help="read damaged bags record by record, keeping their intact part")
     args = ap.parse_args(argv)
     runs: dict[str, dict] = {}
     all_metrics: list[dict[str, Any]] = []
     try:
         for path in args.bags:
-            label, metrics, traj = evaluate_bag(path, args.t_ss)
+            label, metrics, traj = evaluate_bag(path, args.t_ss, recover=args.recover)
             while label in runs:
                 label += "'"
             metrics["law"] = label
@@ -87,6 +91,8 @@ def main(argv: list[str] | None = None) -> int:
         notes = [f"{m['law']}: {m['bag']}, {m['samples']} samples to t = {m['t_end']:.2f} s, "
                  f"final status '{m['final_status']}', {m['events']} fault events, "
                  f"{len(m['gaps'])} gaps" + (f" {m['gaps']}" if m["gaps"] else "")
+                 + (f", stalls (t, wall s) {m['stalls']}" if m["stalls"] else "")
+                 + (f"; recovered: {m['recovered']}" if m["recovered"] else "")
                  for m in all_metrics]
         report = write_report(all_metrics, figures, args.out / "report.md",
                               "SMC vs FSMC: variable-depth path following over DDS", notes)

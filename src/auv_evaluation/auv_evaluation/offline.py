@@ -7,10 +7,21 @@ import json
 import sys
 from pathlib import Path
 
+import yaml
 from auv_common.config import ConfigError, default_config_path, load_params_file
 
 from auv_evaluation.closed_loop import run_closed_loop
 from auv_evaluation.metrics import compute_metrics, spec_failures
+
+
+def _parse_value(text: str) -> object:
+    """A --set value: int or float when it reads as one (1e-05 too), else YAML."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return yaml.safe_load(text)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -22,8 +33,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--path", choices=("tanh", "line", "sine"), default=None,
                     help="override path.type")
     ap.add_argument("--out", type=Path, default=None, help="write the JSON here too")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="override one dotted parameter (repeatable; VALUE: a number, else "
+                         "parsed as YAML)")
     args = ap.parse_args(argv)
     overrides = {}
+    for item in args.set:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            print(f"auv-offline: --set expects NAME=VALUE, got {item!r}", file=sys.stderr)
+            return 2
+        try:
+            overrides[name.strip()] = _parse_value(value)
+        except yaml.YAMLError as exc:
+            print(f"auv-offline: --set {item!r}: not a YAML value ({exc})", file=sys.stderr)
+            return 2
     if args.duration is not None:
         overrides["scenario.duration"] = args.duration
     if args.path is not None:

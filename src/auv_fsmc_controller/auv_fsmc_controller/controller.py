@@ -119,6 +119,10 @@ class DynamicsController:
         self._t: float | None = None
         self.kappa_u = gains.kappa_u
         self.kappa_q = gains.kappa_q
+        self._boundary_layer = law == "smc_bl"
+        # constant products of eq. (24), formed as its left-to-right evaluation forms them
+        self._neg_m22_minus_m11 = -(nominal.m22 - nominal.m11)
+        self._B_l_cb = nominal.B * nominal.l_cb
         self._fuzzy_u = self._fuzzy_q = None
         if law == "fsmc":
             f = fuzzy
@@ -126,9 +130,6 @@ class DynamicsController:
                                       f.input_scale_u, f.rate_u, f.width)
             self._fuzzy_q = FuzzyGain(gains.kappa_q, f.kappa_q_min, f.kappa_q_max,
                                       f.input_scale_q, f.rate_q, f.width)
-
-    def _switch(self, e: float, layer: float) -> float:
-        return sat(e / layer) if self.law == "smc_bl" else sgn(e)
 
     def update(self, t: float, state: Sequence[float], ref: Reference) -> ControlOutput:
         """Wrench (tau_u, tau_q) for the state (x, z, theta, u, w, q) at time t [s]."""
@@ -139,20 +140,27 @@ class DynamicsController:
         u_e = u - ref.u_d
         q_e = q - ref.q_d
         d_ku = d_kq = 0.0
-        if self._fuzzy_u is not None:
-            self.kappa_u = self._fuzzy_u.update(h, u_e)  # eq. (29)
-            self.kappa_q = self._fuzzy_q.update(h, q_e)
-            d_ku, d_kq = self._fuzzy_u.delta, self._fuzzy_q.delta
+        fuzzy_u, fuzzy_q = self._fuzzy_u, self._fuzzy_q
+        if fuzzy_u is not None:
+            self.kappa_u = kappa_u = fuzzy_u.update(h, u_e)  # eq. (29)
+            self.kappa_q = kappa_q = fuzzy_q.update(h, q_e)
+            d_ku, d_kq = fuzzy_u.delta, fuzzy_q.delta
+        else:
+            kappa_u, kappa_q = self.kappa_u, self.kappa_q
+        if self._boundary_layer:  # smc_bl: sat(e / phi) instead of sgn(e)
+            switch_u, switch_q = sat(u_e / g.boundary_layer_u), sat(q_e / g.boundary_layer_q)
+        else:
+            switch_u, switch_q = sgn(u_e), sgn(q_e)
         tau_u = (n.m22 * w * q + (n.d11 + n.du2 * abs(u) + n.du3 * u * u) * u
                  + n.m11 * (ref.u_d_dot - (g.k3 + ref.alpha_dot * math.tan(ref.alpha)) * u_e
-                            - self.kappa_u * self._switch(u_e, g.boundary_layer_u)))  # eq. (24)
-        tau_q = (-(n.m22 - n.m11) * u * w + n.B * n.l_cb * math.sin(theta)
+                            - kappa_u * switch_u))  # eq. (24)
+        tau_q = (self._neg_m22_minus_m11 * u * w + self._B_l_cb * math.sin(theta)
                  + (n.d33 + n.dq2 * abs(q) + n.dq3 * q * q) * q
                  + n.m33 * (ref.q_d_dot - g.k4 * q_e - ref.sigma / g.gamma
-                            - self.kappa_q * self._switch(q_e, g.boundary_layer_q)))
+                            - kappa_q * switch_q))
         tau_u, sat_u = _clip(tau_u, g.tau_u_max)
         tau_q, sat_q = _clip(tau_q, g.tau_q_max)
-        return ControlOutput(tau_u, tau_q, u_e, q_e, self.kappa_u, self.kappa_q,
+        return ControlOutput(tau_u, tau_q, u_e, q_e, kappa_u, kappa_q,
                              d_ku, d_kq, sat_u, sat_q)
 
 

@@ -4,7 +4,7 @@ Waits for /auv/state and the guidance messages (/guidance/los, /guidance/referen
 /guidance/feedforward) of one stamp, then publishes /cmd/wrench with that stamp and
 /controller/gains. Non-finite inputs or outputs give a zero wrench, never a NaN.
 In realtime mode, no state for ``controller.state_timeout`` wall seconds gives a
-zero wrench and a warning.
+warning and zero wrenches at 20 Hz until states come again.
 """
 
 from __future__ import annotations
@@ -94,10 +94,13 @@ class FsmcControllerNode(SuiteNode):
                                                 c.saturated_u, c.saturated_q))
 
     def on_watchdog(self) -> None:
-        if time.monotonic() - self.last_state_wall > self.state_timeout and not self.stale:
+        """Realtime: while no state comes, command a zero wrench at 20 Hz (warn once)."""
+        if time.monotonic() - self.last_state_wall <= self.state_timeout:
+            return
+        if not self.stale:
             self.stale = True
             self.event(f"no state for {self.state_timeout} s: zero wrench")
-            self.publish_zero(max(self.last_t_ns, 0))
+        self.publish_zero(max(self.last_t_ns, 0))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -9,9 +9,11 @@ Ri: IF input is Xi THEN output is Xi, centre-of-area defuzzification
 from __future__ import annotations
 
 import math
+from math import exp
 
 CENTRES = (-1.0, -0.5, 0.0, 0.5, 1.0)  # NB, NM, ZO, PM, PB
 SINGLETONS = (-1.0, -0.5, 0.0, 0.5, 1.0)  # Table 1
+RULES = tuple(zip(CENTRES, SINGLETONS))  # Ri: IF input is Xi THEN output is Xi
 
 
 def gaussian(x: float, centre: float, width: float) -> float:
@@ -22,10 +24,13 @@ def gaussian(x: float, centre: float, width: float) -> float:
 
 def infer(x: float, width: float) -> float:
     """Crisp output in [-1, 1] for a normalised input x (clipped to the universe [-1, 1])."""
-    x = max(-1.0, min(1.0, x))
+    # clip as max(-1, min(1, x)) does (NaN gives 1), without the two builtin calls
+    x = x if x < 1.0 else 1.0
+    x = x if x > -1.0 else -1.0
     num = den = 0.0
-    for c, y in zip(CENTRES, SINGLETONS):
-        mu = gaussian(x, c, width)
+    for c, y in RULES:
+        d = (x - c) / width  # gaussian(x, c, width), inlined
+        mu = exp(-0.5 * d * d)
         num += mu * y
         den += mu
     return num / den
@@ -54,9 +59,12 @@ class FuzzyGain:
 
     def update(self, h: float, e: float) -> float:
         """Advance the gain over a step of h [s] given the new error e; return kappa."""
-        if self._e_prev is not None and h > 0.0:
-            x = self._e_prev * (e - self._e_prev) / h
-            self.delta = self.rate * infer(x / self.input_scale, self.width)
-            self.kappa = min(self.kappa_max, max(self.kappa_min, self.kappa + h * self.delta))
+        e_prev = self._e_prev
+        if e_prev is not None and h > 0.0:
+            x = e_prev * (e - e_prev) / h
+            self.delta = delta = self.rate * infer(x / self.input_scale, self.width)
+            kappa = self.kappa + h * delta  # eq. (29), explicit Euler
+            kappa = kappa if kappa > self.kappa_min else self.kappa_min  # max(kappa_min, .)
+            self.kappa = kappa if kappa < self.kappa_max else self.kappa_max  # min(kappa_max, .)
         self._e_prev = e
         return self.kappa

@@ -55,11 +55,11 @@ class CriticallyDampedDifferentiator:
             self.y, self.y_dot = r, 0.0
             return self.y, self.y_dot
         if h > 0.0:
-            om = self.omega
+            om, y_dot = self.omega, self.y_dot
             e = self.y - r
             decay = math.exp(-om * h)
-            e_new = decay * ((1.0 + om * h) * e + h * self.y_dot)  # exp(A h) [e, y']
-            self.y_dot = decay * (-om * om * h * e + (1.0 - om * h) * self.y_dot)
+            e_new = decay * ((1.0 + om * h) * e + h * y_dot)  # exp(A h) [e, y']
+            self.y_dot = decay * (-om * om * h * e + (1.0 - om * h) * y_dot)
             self.y = r + e_new
         return self.y, self.y_dot
 
@@ -112,32 +112,34 @@ class LosGuidance:
     def update(self, t: float, state: Sequence[float]) -> GuidanceOutput:
         """Guidance outputs at time t [s] for state (x, z, theta, u, w, q)."""
         g = self.g
+        delta_z, k1 = g.delta_z, g.k1
         h = 0.0 if self._t is None else t - self._t
         self._t = t
-        self.s += h * self._s_dot  # explicit Euler on eq. (17)
+        self.s = s = self.s + h * self._s_dot  # explicit Euler on eq. (17)
         x, z, theta, u, w, _ = state
-        p = self.path.point(self.s)
-        cF, sF = math.cos(p.nu_F), math.sin(p.nu_F)
-        dx, dz = x - p.x_F, z - p.z_F
+        x_F, z_F, nu_F, kappa, r_norm = self.path.point(s)
+        cF, sF = math.cos(nu_F), math.sin(nu_F)
+        dx, dz = x - x_F, z - z_F
         x_e = dx * cF - dz * sF  # eq. (9)
         z_e = dx * sF + dz * cF
         U = math.hypot(u, w)
         alpha = math.atan2(w, u)
-        nu_e = wrap_angle(theta - alpha - p.nu_F)
-        nu_los = math.atan(z_e / g.delta_z)  # eq. (11)
-        U_F = g.k1 * x_e + U * math.cos(nu_e)  # eq. (14)
-        s_dot = U_F / p.r_norm  # eq. (17)
-        z_e_dot = p.kappa * U_F * x_e - U * math.sin(nu_e)  # eq. (10)
-        nu_los_dot = g.delta_z * z_e_dot / (z_e * z_e + g.delta_z * g.delta_z)
+        nu_e = wrap_angle(theta - alpha - nu_F)
+        nu_los = math.atan(z_e / delta_z)  # eq. (11)
+        U_F = k1 * x_e + U * math.cos(nu_e)  # eq. (14)
+        s_dot = U_F / r_norm  # eq. (17)
+        z_e_dot = kappa * U_F * x_e - U * math.sin(nu_e)  # eq. (10)
+        nu_los_dot = delta_z * z_e_dot / (z_e * z_e + delta_z * delta_z)
         _, alpha_dot = self._alpha_diff.update(h, alpha)
         sigma = nu_e - nu_los
         q_d = (nu_los_dot + g.gamma * z_e * U * sin_difference_quotient(nu_e, nu_los)
-               - g.k2 * sigma + alpha_dot + p.kappa * U_F)  # eq. (18)
+               - g.k2 * sigma + alpha_dot + kappa * U_F)  # eq. (18)
         _, q_d_dot = self._q_d_diff.update(h, q_d)
-        u_d = g.U_d * math.cos(alpha)  # eq. (20)
-        u_d_dot = -g.U_d * math.sin(alpha) * alpha_dot
+        U_d = g.U_d
+        u_d = U_d * math.cos(alpha)  # eq. (20)
+        u_d_dot = -U_d * math.sin(alpha) * alpha_dot
         self._s_dot = s_dot
-        return GuidanceOutput(self.s, s_dot, p.x_F, p.z_F, p.nu_F, p.kappa, x_e, z_e, nu_e,
+        return GuidanceOutput(s, s_dot, x_F, z_F, nu_F, kappa, x_e, z_e, nu_e,
                               nu_los, nu_los_dot, U, U_F, alpha, alpha_dot, u_d, u_d_dot,
                               q_d, q_d_dot, sigma)
 

@@ -14,6 +14,7 @@ from std_msgs.msg import String
 
 from auv_common import ros_io
 from auv_los_guidance.guidance import guidance_from_config
+from auv_los_guidance.paths import nearest_s
 
 PARAMS = ("path", "guidance")
 
@@ -23,6 +24,7 @@ class LosGuidanceNode(SuiteNode):
         super().__init__("los_guidance_node")
         cfg = declare_and_validate(self, PARAMS)
         self.guidance = guidance_from_config(cfg)
+        self.U_d = cfg["guidance.U_d"]
         self.pubs = {topic: self.create_publisher(ros_io.SUITE_TOPICS[topic], topic,
                                                   ros_io.QOS_RELIABLE)
                      for topic in (ros_io.TOPIC_LOS, ros_io.TOPIC_REFERENCE,
@@ -44,6 +46,14 @@ class LosGuidanceNode(SuiteNode):
         for topic, msg in ros_io.guidance_msgs(t_ns, g).items():
             self.pubs[topic].publish(msg)
 
+    def resume(self, t_ns: int, state: tuple[float, ...]) -> None:
+        """Joining a run under way (a restart): put the virtual target nearest the vehicle."""
+        s0, t = self.guidance.s, t_ns * 1e-9
+        self.guidance.s = nearest_s(self.guidance.path, state[0], state[1],
+                                    s0 - 10.0, s0 + 2.0 * self.U_d * t + 50.0)
+        self.get_logger().warning(f"joined at t = {t:.2f} s: virtual target resumed at "
+                                  f"s = {self.guidance.s:.3f}")
+
     def on_state(self, msg: ros_io.Odometry) -> None:
         t_ns = ros_io.stamp_ns(msg.header.stamp)
         if self.last_t_ns is not None and t_ns <= self.last_t_ns:
@@ -55,19 +65,21 @@ class LosGuidanceNode(SuiteNode):
         state = ros_io.state_from_msg(msg)
         g = None
         if ros_io.all_finite(state):
+            if self.last_t_ns is None and t_ns > 0:
+                self.resume(t_ns, state)
             g = self.guidance.update(t_ns * 1e-9, state)
             if not ros_io.all_finite(g):
                 self.event(f"non-finite guidance output at t_ns={t_ns}: holding last output")
                 g = None
         else:
             self.event(f"non-finite state at t_ns={t_ns}: holding last output")
-        if g is None:
-            g = self.last_good
-        else:
-            self.last_good = g
+        if g is None:  # rejected: answer with the held output, keep the stamp order as it was
+            if self.last_good is not None:
+                self.publish(t_ns, self.last_good)
+            return
+        self.last_good = g
         self.last_t_ns = t_ns
-        if g is not None:
-            self.publish(t_ns, g)
+        self.publish(t_ns, g)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -44,11 +44,12 @@ class TanhDepthPath:
     width: float = 15.0  # m
 
     def point(self, s: float) -> PathPoint:
-        th = math.tanh((s - self.s_c) / self.width)
+        z0, a, width = self.z0, self.a, self.width
+        th = math.tanh((s - self.s_c) / width)
         sech2 = 1.0 - th * th
-        dz = self.z0 * self.a * sech2 / self.width
-        ddz = -2.0 * self.z0 * self.a * sech2 * th / (self.width * self.width)
-        return _point(s, self.z0 * (1.0 + self.a * th), 1.0, dz, 0.0, ddz)
+        dz = z0 * a * sech2 / width
+        ddz = -2.0 * z0 * a * sech2 * th / (width * width)
+        return _point(s, z0 * (1.0 + a * th), 1.0, dz, 0.0, ddz)
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,31 @@ class SineDepthPath:
         dz = self.amplitude * k * math.cos(arg)
         ddz = -self.amplitude * k * k * math.sin(arg)
         return _point(s, self.z0 + self.amplitude * math.sin(arg), 1.0, dz, 0.0, ddz)
+
+
+def nearest_s(path: Path, x: float, z: float, s_lo: float, s_hi: float,
+              step: float = 0.25) -> float:
+    """The path parameter in [s_lo, s_hi] whose point is nearest to (x, z).
+
+    A grid search refined by golden-section search; used to resume the virtual
+    target after a guidance restart.
+    """
+    def d2(s: float) -> float:
+        p = path.point(s)
+        return (p.x_F - x) ** 2 + (p.z_F - z) ** 2
+
+    n = max(2, int((s_hi - s_lo) / step) + 1)
+    grid = [s_lo + (s_hi - s_lo) * i / (n - 1) for i in range(n)]
+    best = min(range(n), key=lambda i: d2(grid[i]))
+    a, b = grid[max(best - 1, 0)], grid[min(best + 1, n - 1)]
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    for _ in range(40):
+        c, d = b - ratio * (b - a), a + ratio * (b - a)
+        if d2(c) < d2(d):
+            b = d
+        else:
+            a = c
+    return 0.5 * (a + b)
 
 
 PATH_TYPES = {"tanh": TanhDepthPath, "line": LinePath, "sine": SineDepthPath}

@@ -12,6 +12,7 @@ import time
 
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from std_msgs.msg import String
 
 from auv_common import ros_io
@@ -32,6 +33,7 @@ class SimNode(SuiteNode):
         self.n_steps = int(round(cfg["scenario.duration"] / cfg["sim.dt"]))
         self.wait_subscribers = cfg["sim.wait_subscribers"]
         self.wrench_timeout = cfg["sim.wrench_timeout"]
+        self.abort_on_timeout = cfg["sim.on_wrench_timeout"] == "abort"
         self.max_depth = cfg["sim.max_depth"]
         self.max_pitch = cfg["sim.max_pitch"]
         self.pub_clock = self.create_publisher(ros_io.Clock, ros_io.TOPIC_CLOCK,
@@ -61,6 +63,17 @@ class SimNode(SuiteNode):
             f"waiting for {self.wait_subscribers} state subscribers")
 
     # -- helpers -------------------------------------------------------------
+    def ready(self) -> bool:
+        """True once /auv/state has its subscribers and discovery had time to settle."""
+        if not self.started:
+            if self.matched_at is None:
+                if self.pub_state.get_subscription_count() >= self.wait_subscribers:
+                    self.matched_at = time.monotonic()
+            elif time.monotonic() - self.matched_at >= MATCH_SETTLE:
+                self.started = True  # discovery is asymmetric: the readers have matched us too
+                self.get_logger().info("subscribers matched; starting")
+        return self.started
+
     def status(self, text: str) -> None:
         self.pub_status.publish(String(data=text))
 
@@ -105,21 +118,29 @@ class SimNode(SuiteNode):
             self.status(ros_io.STATUS_DONE)
             self.finish(0)
 
+    def close(self) -> None:
+        """Before exiting, make sure the final state and status reached every subscriber."""
+        for pub in (self.pub_state, self.pub_status, self.pub_events):
+            pub.wait_for_all_acked(Duration(seconds=1.0))
+
     # -- callbacks -----------------------------------------------------------
     def on_watchdog(self) -> None:
         if self.finished:
             return
         if not self.started:
-            if self.matched_at is None:
-                if self.pub_state.get_subscription_count() >= self.wait_subscribers:
-                    self.matched_at = time.monotonic()
-            elif time.monotonic() - self.matched_at >= MATCH_SETTLE:
-                self.started = True  # discovery is asymmetric: the readers have matched us too
-                self.get_logger().info("subscribers matched; starting")
+            if self.ready():
                 self.publish_state()
             return
         waited = time.monotonic() - self.wait_since
         if waited > self.wrench_timeout:
+            if self.abort_on_timeout:
+                text = (f"no wrench for t = {self.t_ns() * 1e-9:.2f} s within "
+                        f"sim.wrench_timeout = {self.wrench_timeout} s")
+                self.get_logger().error(f"run aborted: {text}")
+                self.event(text)
+                self.status(f"aborted: {text}")
+                self.finish(4)
+                return
             if not self.warned:
                 self.get_logger().warning(
                     f"no wrench for t = {self.t_ns() * 1e-9:.2f} s after {waited:.1f} s "
@@ -152,8 +173,8 @@ class SimNode(SuiteNode):
     def on_tick(self) -> None:
         if self.finished:
             return
-        if not self.started:
-            self.started = True
+        if not self.ready():
+            return
         self.publish_state()
         self.advance(*self.tau)
 

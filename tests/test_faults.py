@@ -1,0 +1,366 @@
+"""Faults and bad input injected into real node processes (issue: faults and bad input).
+
+Every test runs on its own ROS_DOMAIN_ID through ``DdsRunner``, which always stops what
+it started.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from auv_evaluation.bag import read_bag, trajectory
+from dds_helpers import PYTHON, RUN_NODES, VENV_BIN, DdsRunner
+
+FAST = {"sim.wrench_timeout": 0.5}
+
+
+@pytest.fixture()
+def runner(tmp_path):
+    r = DdsRunner(tmp_path / "dds")
+    try:
+        yield r
+    finally:
+        left = r.close()
+    assert not left, f"teardown had to kill leftovers: {left}"
+
+
+def _evaluate(bag: Path, out: Path, *extra: str) -> dict:
+    r = subprocess.run([str(VENV_BIN / "auv-evaluate"), str(bag), "--out", str(out),
+                        "--no-figures", *extra], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    return json.loads((out / "metrics.json").read_text())[0]
+
+
+# ------------------------------------------------------------------ 1. parameters
+
+
+@pytest.mark.parametrize(("exe", "param", "value", "allowed"), [
+    ("sim_node", "plant.m11", "-1.0", "(0, inf]"),
+    ("sim_node", "sim.dt", "5.0", "[0.0001, 1]"),
+    ("sim_node", "sim.mode", "fast", "'lockstep', 'realtime'"),
+    ("los_guidance_node", "path.type", "spiral", "'tanh', 'line', 'sine'"),
+    ("los_guidance_node", "guidance.delta_z", "0.0", "(0, inf]"),
+    ("fsmc_controller_node", "controller.law", "pid", "'smc', 'fsmc', 'smc_bl'"),
+    ("fsmc_controller_node", "controller.k3", "nan", "(0, inf]"),
+    ("fsmc_controller_node", "nominal.d33", "-3.0", "[0, inf]"),
+])
+def test_bad_parameter_stops_the_node_naming_it(runner, exe, param, value, allowed):
+    p = runner.start(exe, [VENV_BIN / exe, "--ros-args", "--params-file",
+                           str(Path(__file__).resolve().parents[1] / "src" / "auv_bringup"
+                               / "config" / "paper_scenario.yaml"), "-p", f"{param}:={value}"])
+    assert runner.wait(p, 15), "node did not stop on a bad parameter"
+    assert p.rc == 2
+    lines = [line for line in p.stderr().splitlines() if "bad configuration" in line]
+    assert len(lines) == 1, p.stderr()
+    assert f"'{param}'" in lines[0] and value in lines[0] and allowed in lines[0], lines[0]
+
+
+def test_missing_params_file_parameter_is_named(runner, tmp_path):
+    cfg = tmp_path / "partial.yaml"
+    cfg.write_text("/**:\n  ros__parameters:\n    sim: {dt: 0.01}\n")
+    p = runner.start("sim", [VENV_BIN / "sim_node", "--ros-args", "--params-file", str(cfg)])
+    assert runner.wait(p, 15) and p.rc == 2
+    assert "is missing" in p.stderr()
+
+
+# ------------------------------------------------------------------ 2. bad messages
+
+INJECTOR = r"""
+import math, sys, time
+import rclpy
+from auv_common import ros_io
+rclpy.init()
+node = rclpy.create_node('injector')
+pub_s = node.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE, ros_io.QOS_RELIABLE)
+pub_w = node.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, ros_io.QOS_RELIABLE)
+sent = [0]
+def on_clock(msg):
+    t_ns = ros_io.stamp_ns(msg.clock)
+    if t_ns < float(sys.argv[2]) * 1e9 or (t_ns // 10_000_000) % 25:
+        return  # from t = argv[2] (after the initial transient), every 0.25 s
+    m = ros_io.state_msg(t_ns + 1, [1.0, 10.0, 0.1, 2.0, 0.0, 0.0])
+    bad = float('nan') if sent[0] % 2 else float('inf')
+    fields = [m.pose.pose.position, m.twist.twist.linear, m.twist.twist.angular]
+    setattr(fields[sent[0] % 3], ('x', 'z', 'y')[sent[0] % 3], bad)
+    pub_s.publish(m)
+    pub_w.publish(ros_io.wrench_msg(t_ns + 2, float('nan'), 1.0))
+    sent[0] += 1
+node.create_subscription(ros_io.Clock, ros_io.TOPIC_CLOCK, on_clock, ros_io.QOS_RELIABLE)
+end = time.monotonic() + float(sys.argv[1])
+while time.monotonic() < end:
+    rclpy.spin_once(node, timeout_sec=0.05)
+print(f'injected {sent[0]}')
+"""
+
+
+def test_nan_messages_never_reach_the_actuators(runner, tmp_path):
+    """Realtime run with NaN / inf states and wrenches injected: every wrench stays finite."""
+    params = {"sim.mode": "realtime", "sim.real_time_factor": 2.0, "scenario.duration": 12.0}
+    bag = tmp_path / "bag"
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    gui = runner.node("los_guidance_node", params)
+    ctl = runner.node("fsmc_controller_node", params)
+    inj = runner.start("injector", [PYTHON, "-c", INJECTOR, "9", "5"])
+    time.sleep(1.5)
+    sim = runner.node("sim_node", params)
+    assert runner.wait(sim, 30) and sim.rc == 0, runner.logs()
+    assert runner.wait([rec, inj], 15), runner.logs()
+    runner.stop([gui, ctl])
+    assert "injected" in inj.stdout() and int(inj.stdout().split()[-1]) >= 5, inj.stdout()
+    contents = read_bag(bag)
+    wrenches = np.array(list(contents.rows["/cmd/wrench"].values()))
+    injected_stamps = [k for k in contents.rows["/cmd/wrench"] if k % 10_000_000 == 2]
+    controller_wrenches = np.array([v for k, v in contents.rows["/cmd/wrench"].items()
+                                    if k % 10_000_000 != 2])
+    assert injected_stamps, "the injected wrenches were not recorded"
+    assert np.isfinite(controller_wrenches).all(), "the controller published a non-finite wrench"
+    assert len(wrenches) > len(injected_stamps)
+    # the controller answered each bad state (stamp +1 ns) with a zero wrench
+    zeros = [contents.rows["/cmd/wrench"].get(k) for k in contents.rows["/cmd/wrench"]
+             if k % 10_000_000 == 1]
+    assert zeros and all(z == (0.0, 0.0) for z in zeros), zeros[:5]
+    states = np.array([v for k, v in contents.rows["/auv/state"].items() if k % 10_000_000 == 0])
+    assert np.isfinite(states).all(), "the sim integrated a non-finite wrench"
+    events = "\n".join(contents.events)
+    assert "sim_node: non-finite wrench" in events
+    assert "los_guidance_node: non-finite state" in events
+    assert "fsmc_controller_node: non-finite input" in events
+    t = trajectory(contents)
+    s_e = np.hypot(t["x_e"], t["z_e"])
+    assert np.isfinite(s_e).all() and s_e[-1] < s_e[0], "the loop lost the path"
+
+
+def test_out_of_order_state_is_dropped_by_guidance(runner, tmp_path):
+    src = INJECTOR.replace("    pub_s.publish(m)",
+                           "    pub_s.publish(ros_io.state_msg(t_ns - 500_000_000, [1.0] * 6))")
+    assert src != INJECTOR
+    params = {"sim.mode": "realtime", "sim.real_time_factor": 2.0, "scenario.duration": 5.0}
+    bag = tmp_path / "bag"
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    gui = runner.node("los_guidance_node", params)
+    ctl = runner.node("fsmc_controller_node", params)
+    inj = runner.start("injector", [PYTHON, "-c", src, "5", "1"])
+    time.sleep(1.5)
+    sim = runner.node("sim_node", params)
+    assert runner.wait(sim, 30) and sim.rc == 0, runner.logs()
+    assert runner.wait([rec, inj], 15), runner.logs()
+    runner.stop([gui, ctl])
+    contents = read_bag(bag)
+    assert any("older than" in e for e in contents.events), contents.events[:5]
+
+
+# ------------------------------------------------------------------ 3. stale or missing input
+
+
+def test_realtime_controller_without_state_sends_zero_wrench(runner, tmp_path):
+    params = {"sim.mode": "realtime", "controller.state_timeout": 0.3}
+    bag = tmp_path / "bag"
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    ctl = runner.node("fsmc_controller_node", params)
+    assert runner.wait_for_text(ctl, "no state for 0.3 s", 15), ctl.stderr()
+    time.sleep(0.5)
+    runner.stop([rec, ctl])
+    contents = read_bag(bag, require=False)
+    assert contents.rows["/cmd/wrench"] and all(
+        v == (0.0, 0.0) for v in contents.rows["/cmd/wrench"].values())
+
+
+def test_lockstep_sim_without_wrench_warns_once_and_waits(runner):
+    sim = runner.node("sim_node", {**FAST, "sim.wait_subscribers": 0})
+    assert runner.wait_for_text(sim, "no wrench for t = 0.00 s", 10), sim.stderr()
+    time.sleep(2.0)
+    assert sim.running, "the sim gave up although sim.on_wrench_timeout is 'wait'"
+    assert sim.stderr().count("no wrench for") == 1, sim.stderr()
+
+
+def test_lockstep_sim_can_abort_on_wrench_timeout(runner):
+    sim = runner.node("sim_node", {**FAST, "sim.wait_subscribers": 0,
+                                   "sim.on_wrench_timeout": "abort"})
+    assert runner.wait(sim, 10), "the sim did not abort"
+    assert sim.rc == 4
+    assert "run aborted: no wrench for t = 0.00 s within sim.wrench_timeout" in sim.stderr()
+
+
+# ------------------------------------------------------------------ 4. restart
+
+
+@pytest.mark.parametrize("victim", ["fsmc_controller_node", "los_guidance_node"])
+def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
+    params = {**FAST, "scenario.duration": 20.0, "scenario.t_ss": 15.0}
+    bag = tmp_path / "bag"
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    gui = runner.node("los_guidance_node", params)
+    ctl = runner.node("fsmc_controller_node", params)
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})
+    probe = runner.probe_clock(8.0, 60.0)
+    assert runner.wait(probe, 60) and probe.rc == 0, runner.logs()
+    target = ctl if victim == "fsmc_controller_node" else gui
+    runner.signal(target, signal.SIGKILL)
+    runner.wait(target, 5)
+    runner.shm_clean()
+    time.sleep(1.5)
+    restarted = runner.node(victim, params, name=f"{victim}_restarted")
+    assert runner.wait(sim, 90), f"the run did not resume\n{runner.logs()}"
+    assert sim.rc == 0, runner.logs()
+    assert runner.wait(rec, 10), runner.logs()
+    runner.stop([gui, ctl, restarted])
+    m = _evaluate(bag, tmp_path / "eval")
+    assert m["t_end"] == pytest.approx(20.0)
+    assert m["gaps"] == [], "lockstep must not skip steps"
+    assert m["stalls"], "the evaluator did not report the outage"
+    t_stall, wall = m["stalls"][0]
+    assert 7.5 < t_stall < 12.0 and wall > 1.0, m["stalls"]
+    # the resumed run follows the undisturbed in-process run of the same config
+    from auv_common.config import default_config_path, load_params_file
+    from auv_evaluation.closed_loop import run_closed_loop
+
+    t = trajectory(read_bag(bag))
+    ref = run_closed_loop(load_params_file(default_config_path(), params))
+    dz = np.max(np.abs(t["z"] - ref["z"][:len(t["z"])]))
+    assert dz < 0.05, f"depth departs {dz:.3f} m from the undisturbed run"
+    assert m["s_e_max_ss"] < 2.0 * float(np.max(np.hypot(ref["x_e"], ref["z_e"])[ref["t"] >= 15]))
+    if victim == "los_guidance_node":
+        assert "virtual target resumed" in restarted.stderr()
+
+
+# ------------------------------------------------------------------ 5. signals
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_to_run_nodes_stops_everything_with_a_readable_bag(runner, tmp_path, sig):
+    bag = tmp_path / "bag"
+    script = runner.start("run_nodes", [RUN_NODES, "--duration", "1000", "--record", str(bag)])
+    probe = runner.probe_clock(3.0, 60.0)
+    assert runner.wait(probe, 60) and probe.rc == 0, runner.logs()
+    runner.snapshot_children([script])
+    t0 = time.monotonic()
+    runner.signal(script, sig, group=False)
+    assert runner.wait(script, 5), runner.logs()
+    assert time.monotonic() - t0 < 3.0
+    assert not runner.leftovers(), runner.leftovers()
+    contents = read_bag(bag)  # metadata.yaml written: the recorder closed cleanly
+    assert contents.recovered is None
+    assert len(contents.rows["/auv/state"]) > 300
+
+
+@pytest.mark.parametrize("exe", ["sim_node", "los_guidance_node", "fsmc_controller_node",
+                                 "recorder"])
+def test_sigterm_to_a_node_exits_within_3s(runner, tmp_path, exe):
+    pre = ["--out", str(tmp_path / "bag")] if exe == "recorder" else []
+    p = runner.node(exe, {"sim.wait_subscribers": 5}, pre_args=pre)
+    time.sleep(1.5)
+    assert p.running, p.stderr()
+    t0 = time.monotonic()
+    runner.signal(p, signal.SIGTERM, group=False)
+    assert runner.wait(p, 3.0), f"{exe} still running 3 s after SIGTERM"
+    assert time.monotonic() - t0 < 3.0
+    if exe == "recorder":
+        assert read_bag(tmp_path / "bag", require=False).recovered is None
+
+
+def test_sigkill_of_the_recorder_loses_at_most_a_second(runner, tmp_path):
+    bag = tmp_path / "bag"
+    params = {"scenario.duration": 1000.0}
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    gui = runner.node("los_guidance_node", params)
+    ctl = runner.node("fsmc_controller_node", params)
+    runner.node("sim_node", {**params, "sim.wait_subscribers": 3})
+    probe = runner.probe_clock(5.0, 60.0)
+    assert runner.wait(probe, 60) and probe.rc == 0, runner.logs()
+    killed_at = time.time_ns()
+    runner.signal(rec, signal.SIGKILL, group=False)
+    runner.wait(rec, 5)
+    runner.shm_clean()
+    runner.stop()
+    assert not (bag / "metadata.yaml").exists()
+    contents = read_bag(bag)  # no metadata: read record by record
+    assert contents.recovered and "record by record" in contents.recovered
+    last_rx = max(rx for rx, _ in contents.state_receipts)
+    lost = (killed_at - last_rx) * 1e-9
+    assert lost <= 1.0, f"lost {lost:.2f} s of data"
+    m = _evaluate(bag, tmp_path / "eval", "--t-ss", "1")
+    assert m["recovered"] and m["samples"] > 100
+    assert gui.rc is not None and ctl.rc is not None
+
+
+# ------------------------------------------------------------------ 6. saturation
+
+
+def test_saturation_is_enforced_and_reported(runner, tmp_path):
+    bag = tmp_path / "bag"
+    params = {"scenario.duration": 10.0, "scenario.t_ss": 5.0, "controller.tau_q_max": 8000.0,
+              "controller.tau_u_max": 3000.0}
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    gui = runner.node("los_guidance_node", params)
+    ctl = runner.node("fsmc_controller_node", params)
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})
+    assert runner.wait(sim, 60) and sim.rc == 0, runner.logs()
+    assert runner.wait(rec, 10)
+    runner.stop([gui, ctl])
+    t = trajectory(read_bag(bag))
+    assert np.max(np.abs(t["tau_q"])) <= 8000.0 and np.max(np.abs(t["tau_u"])) <= 3000.0
+    assert np.max(np.abs(t["tau_q"])) == 8000.0, "the limit was never reached: weak test"
+    m = _evaluate(bag, tmp_path / "eval")
+    assert 0.0 < m["saturated_fraction"] < 1.0
+
+
+# ------------------------------------------------------------------ 7. envelope
+
+
+def test_envelope_breach_ends_the_run_with_a_status(runner, tmp_path):
+    bag = tmp_path / "bag"
+    r = subprocess.run([str(RUN_NODES), "--duration", "20", "--record", str(bag),
+                        "-p", "sim.max_pitch:=0.05"], env=runner.env, capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 3, r.stderr[-3000:]
+    assert "run aborted" in r.stderr and "sim.max_pitch" in r.stderr
+    contents = read_bag(bag)
+    assert contents.status[-1].startswith("envelope: |pitch|")
+    m = _evaluate(bag, tmp_path / "eval", "--t-ss", "0.1")
+    assert m["final_status"].startswith("envelope:")
+    assert m["t_end"] < 20.0
+
+
+def test_surface_breach_is_an_envelope_end(runner, tmp_path):
+    bag = tmp_path / "bag"
+    r = subprocess.run([str(RUN_NODES), "--duration", "20", "--record", str(bag),
+                        "-p", "initial.z:=0.3", "-p", "path.tanh.z0:=-1.0"], env=runner.env,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 3, r.stderr[-3000:]
+    assert "surface breached" in read_bag(bag).status[-1]
+
+
+# ------------------------------------------------------------------ 8. isolation
+
+
+def test_two_runs_at_once_do_not_disturb_each_other(tmp_path):
+    """Two run_nodes.sh on different domains at the same time give the same states as alone."""
+    from auv_common.config import default_config_path, load_params_file
+    from auv_evaluation.closed_loop import run_closed_loop
+
+    runners = [DdsRunner(tmp_path / f"r{i}") for i in range(2)]
+    try:
+        procs = [r.start("run_nodes", [RUN_NODES, "--duration", "10", "--law", law,
+                                       "--record", str(tmp_path / f"bag_{law}")])
+                 for r, law in zip(runners, ("smc", "fsmc"), strict=True)]
+        for r, p in zip(runners, procs, strict=True):
+            assert r.wait(p, 120) and p.rc == 0, r.logs()
+    finally:
+        for r in runners:
+            assert not r.close()
+    cfg = load_params_file(default_config_path(), {"scenario.duration": 10.0})
+    for law in ("smc", "fsmc"):
+        t = trajectory(read_bag(tmp_path / f"bag_{law}"))
+        ref = run_closed_loop(cfg, law)
+        assert len(t["t"]) == len(ref["t"])
+        for col in ("x", "z", "theta", "u", "w", "q", "tau_u", "tau_q"):
+            scale = max(1.0, np.max(np.abs(ref[col])))
+            assert np.max(np.abs(t[col] - ref[col])) < 1e-9 * scale, col
+        assert math.isclose(t["t"][-1], 10.0)
