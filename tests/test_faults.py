@@ -364,3 +364,23 @@ def test_two_runs_at_once_do_not_disturb_each_other(tmp_path):
             scale = max(1.0, np.max(np.abs(ref[col])))
             assert np.max(np.abs(t[col] - ref[col])) < 1e-9 * scale, col
         assert math.isclose(t["t"][-1], 10.0)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_to_run_study_stops_everything(runner, tmp_path, sig):
+    script = runner.start("run_study", [RUN_NODES.parent / "run_study.sh", "--duration", "1000",
+                                        "--out", str(tmp_path / "study")])
+    bag, log = tmp_path / "study" / "smc", tmp_path / "study" / "smc.log"
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and not (
+            log.exists() and "subscribers matched; starting" in log.read_text()):
+        time.sleep(0.2)
+    time.sleep(1.0)
+    assert script.running, runner.logs()
+    t0 = time.monotonic()
+    runner.signal(script, sig, group=False)
+    assert runner.wait(script, 5), runner.logs()
+    assert time.monotonic() - t0 < 3.0
+    assert script.rc == 130
+    assert not runner.leftovers(), runner.leftovers()
+    assert read_bag(bag).recovered is None  # the recorder closed its bag
