@@ -371,6 +371,8 @@ def run_lockstep(runner: DdsRunner, bag: Path, params: Mapping[str, object],
         runner.stop([gui, ctl, rec, sim])
     for p in (gui, ctl):
         assert not p.killed and p.rc == 0, f"{p.name} did not stop on SIGINT\n{runner.logs()}"
+    crashed = [p.name for p in procs.values() if "Traceback" in p.stderr()]
+    assert not crashed, f"tracebacks in the stderr of {crashed}\n{runner.logs(tail=60)}"
     return LockstepRun(bag, procs, sim.wall, runner.logs())
 
 

@@ -9,6 +9,7 @@ from typing import Any, Callable, Iterable
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
 from auv_common.config import SCHEMA, ConfigError, validate
@@ -70,11 +71,20 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None) ->
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except _rclpy.RCLError:
+        # a signal shut the context down while a callback published or the executor built
+        # its wait set ("context is invalid"): that is a normal stop, not a crash
+        if node.context.ok():
+            raise
     finally:
         code = node.exit_code
         close = getattr(node, "close", None)
         if close is not None:
-            close()
+            try:
+                close()
+            except _rclpy.RCLError:
+                if node.context.ok():  # only a signal's shutdown racing close() is benign
+                    raise
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()

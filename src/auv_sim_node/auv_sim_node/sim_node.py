@@ -120,6 +120,8 @@ class SimNode(SuiteNode):
 
     def close(self) -> None:
         """Before exiting, make sure the final state and status reached every subscriber."""
+        if not self.context.ok():
+            return  # SIGINT / SIGTERM already shut the context down: publishers are invalid
         for pub in (self.pub_state, self.pub_status, self.pub_events):
             pub.wait_for_all_acked(Duration(seconds=1.0))
 

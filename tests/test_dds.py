@@ -1,0 +1,441 @@
+"""Integration tests over real DDS: the node processes, the recorder, run_nodes.sh, colcon.
+
+Each test runs on its own ROS_DOMAIN_ID with ROS_LOG_DIR under its tmp folder; every
+process started here is stopped again (SIGINT, SIGKILL after 5 s, ``fastdds shm clean``
+after a kill) by :class:`dds_helpers.DdsRunner`. Lockstep runs shared by several tests are
+made once per session (``lockstep_bags``).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import time
+
+import numpy as np
+import psutil
+import pytest
+from auv_common.config import default_config_path, load_params_file
+from auv_evaluation.bag import read_bag, stamp_gaps, trajectory
+from auv_evaluation.closed_loop import run_closed_loop
+from auv_evaluation.metrics import compute_metrics
+from dds_helpers import (
+    CLOCK_TOPIC,
+    GAINS_TOPIC,
+    GUIDANCE_TOPICS,
+    PYTHON,
+    ROOT,
+    RUN_NODES,
+    STATE_COLUMNS,
+    STATE_TOPIC,
+    VENV_BIN,
+    WRENCH_TOPIC,
+    DdsRunner,
+    missing_steps,
+    odom_state,
+    read_mcap,
+    run_lockstep,
+    stamp_ns,
+)
+
+DT = 0.01  # sim.dt of the paper config (checked below)
+COUNTED_TOPICS = (STATE_TOPIC, WRENCH_TOPIC, *GUIDANCE_TOPICS, CLOCK_TOPIC, GAINS_TOPIC)
+
+
+def figure(text: str) -> None:
+    """Measured figures, visible with ``pytest -s``."""
+    print(f"\nDDS-FIGURE: {text}")
+
+
+def paper_cfg(**overrides) -> dict:
+    return load_params_file(default_config_path(), overrides)
+
+
+def expected_messages(duration: float) -> int:
+    return int(round(duration / DT)) + 1
+
+
+def assert_no_leftovers(runner: DdsRunner, procs=None) -> None:
+    left = runner.leftovers()
+    alive = [c for p in (procs or runner.procs) for c in p.children if _alive(c)]
+    assert not left and not alive, (
+        f"processes left behind: {[(p.pid, p.name()) for p in left]} "
+        f"children alive: {[c.pid for c in alive]}\n{runner.logs()}")
+
+
+def assert_no_tracebacks(runner: DdsRunner) -> None:
+    bad = [p.name for p in runner.procs if "Traceback" in p.stderr()]
+    assert not bad, f"tracebacks in the stderr of {bad}\n{runner.logs(tail=60)}"
+
+
+def _alive(p: psutil.Process) -> bool:
+    try:
+        return p.is_running() and p.status() != psutil.STATUS_ZOMBIE
+    except psutil.Error:
+        return False
+
+
+# ------------------------------------------------------------------ fixtures
+
+
+@pytest.fixture()
+def runner(tmp_path):
+    r = DdsRunner(tmp_path / "dds")
+    try:
+        yield r
+    finally:
+        left = r.close()
+    assert not left, f"teardown had to kill leftovers: {left}"
+
+
+class LockstepBags:
+    """Lockstep DDS runs with the recorder, made once per (law, duration, label)."""
+
+    def __init__(self, factory) -> None:
+        self.factory = factory
+        self.runs: dict[tuple, object] = {}
+
+    def get(self, law: str, duration: float, label: str = ""):
+        key = (law, duration, label)
+        if key not in self.runs:
+            wd = self.factory.mktemp(f"lockstep_{law}_{duration:g}{label}")
+            runner = DdsRunner(wd)
+            try:
+                params = {"controller.law": law, "scenario.duration": float(duration)}
+                run = run_lockstep(runner, wd / "bag", params)
+                left = runner.close()
+                assert not left, f"processes left behind: {left}\n{runner.logs()}"
+                self.runs[key] = run
+                figure(f"lockstep {law} {duration:g} s ({label or 'main'}): sim process "
+                       f"{run.sim_wall:.2f} s wall, domain {runner.domain}")
+            except BaseException as exc:  # remember: a second test must not redo a bad run
+                self.runs[key] = exc
+                raise
+            finally:
+                runner.close()
+        run = self.runs[key]
+        if isinstance(run, BaseException):
+            pytest.fail(f"lockstep run {key} failed earlier: {run}")
+        return run
+
+
+@pytest.fixture(scope="session")
+def lockstep_bags(tmp_path_factory):
+    return LockstepBags(tmp_path_factory)
+
+
+def test_paper_config_dt():
+    assert paper_cfg()["sim.dt"] == DT
+
+
+# ------------------------------------------------------------------ lockstep vs in-process
+
+
+def _metrics_agree(a: float, b: float, rel: float = 0.05, floor: float = 1e-6) -> bool:
+    return abs(a - b) <= max(rel * max(abs(a), abs(b)), floor)
+
+
+@pytest.mark.parametrize("law", ["fsmc", "smc"])
+def test_lockstep_matches_in_process(lockstep_bags, law):
+    duration = 20.0
+    run = lockstep_bags.get(law, duration)
+    contents = read_bag(run.bag)
+    traj = trajectory(contents)
+    cfg = paper_cfg(**{"controller.law": law, "scenario.duration": duration})
+    ref = run_closed_loop(cfg, law, duration)
+    n = expected_messages(duration)
+    assert len(ref["t"]) == n
+    assert len(traj["t"]) == n, (f"bag has {len(traj['t'])} complete steps of {n}: "
+                                 f"{missing_steps(contents, n, COUNTED_TOPICS)}\n{run.logs}")
+    np.testing.assert_allclose(traj["t"], ref["t"], rtol=0, atol=1e-9)
+    dpos = max(float(np.max(np.abs(traj["x"] - ref["x"]))),
+               float(np.max(np.abs(traj["z"] - ref["z"]))))
+    dstate = {c: float(np.max(np.abs(traj[c] - ref[c]))) for c in STATE_COLUMNS}
+    figure(f"{law} {duration:g} s: max |DDS - in-process| position {dpos:.3g} m; "
+           f"state {dstate}")
+    assert dpos < 1e-3, f"position differs by {dpos} m (state diffs {dstate})"
+
+    t_ss, U_d = 10.0, cfg["guidance.U_d"]
+    m_dds = compute_metrics(traj, law, t_ss, U_d)
+    m_ref = compute_metrics(ref, law, t_ss, U_d)
+    bad, deltas = [], {}
+    for key, value in m_ref.items():
+        if isinstance(value, str):
+            assert m_dds[key] == value
+            continue
+        a, b = float(m_dds[key]), float(value)
+        deltas[key] = abs(a - b) / max(abs(b), 1e-12)
+        if not _metrics_agree(a, b):
+            bad.append(f"{key}: DDS {a:.6g} vs in-process {b:.6g}")
+    figure(f"{law} metric relative deltas: "
+           + ", ".join(f"{k}={v:.2g}" for k, v in deltas.items()))
+    assert not bad, "metrics differ by more than 5 %: " + "; ".join(bad)
+
+
+# ------------------------------------------------------------------ determinism
+
+
+def _state_arrays(run, n: int) -> dict[str, np.ndarray]:
+    contents = read_bag(run.bag)
+    traj = trajectory(contents)
+    assert len(traj["t"]) >= n, (f"{run.bag}: {len(traj['t'])} complete steps, expected {n}: "
+                                 f"{missing_steps(contents, n, COUNTED_TOPICS)}\n{run.logs}")
+    return {c: traj[c] for c in ("t", *STATE_COLUMNS)}
+
+
+def test_lockstep_is_deterministic(lockstep_bags):
+    n = expected_messages(10.0)
+    a = _state_arrays(lockstep_bags.get("fsmc", 10.0, "a"), n)
+    b = _state_arrays(lockstep_bags.get("fsmc", 10.0, "b"), n)
+    for c, col in a.items():
+        assert len(col) == n and len(b[c]) == n
+        assert np.array_equal(col, b[c]), (
+            f"{c} differs between two runs of one config: first at index "
+            f"{int(np.argmax(col != b[c]))}, max diff {np.max(np.abs(col - b[c]))}")
+    # the duration changes nothing before it ends: the 20 s run starts bit for bit alike
+    long = _state_arrays(lockstep_bags.get("fsmc", 20.0), expected_messages(20.0))
+    for c, col in a.items():
+        assert np.array_equal(col, long[c][:n]), f"{c}: 10 s and 20 s runs differ"
+
+
+# ------------------------------------------------------------------ message counts, mcap
+
+
+def test_bag_message_counts_and_mcap_readback(lockstep_bags):
+    duration = 20.0
+    run = lockstep_bags.get("fsmc", duration)
+    n = expected_messages(duration)
+    contents = read_bag(run.bag)
+    wrong = {t: contents.counts.get(t) for t in COUNTED_TOPICS if contents.counts.get(t) != n}
+    assert not wrong, (f"expected {n} messages on each topic, got {wrong}: "
+                       f"{missing_steps(contents, n, COUNTED_TOPICS)}\n{run.logs}")
+    assert contents.status == ["running", "done"], contents.status
+    assert contents.events == [], contents.events
+    for topic in (STATE_TOPIC, WRENCH_TOPIC, *GUIDANCE_TOPICS):
+        stamps = np.array(sorted(contents.rows[topic])) * 1e-9
+        assert len(stamps) == n, f"{topic}: {len(stamps)} distinct stamps, expected {n}"
+        assert stamp_gaps(stamps, DT) == [], topic
+        assert stamps[0] == 0.0 and abs(stamps[-1] - duration) < 1e-9, topic
+
+    decoded = read_mcap(run.bag)
+    mcap_counts = {t: len(v) for t, v in decoded.items()}
+    for topic in COUNTED_TOPICS:
+        assert mcap_counts.get(topic) == contents.counts[topic], (topic, mcap_counts)
+    assert [m.data for _, m in decoded["/sim/status"]] == contents.status
+
+    states = decoded[STATE_TOPIC]
+    assert states[0][1].header.frame_id == "world_ned"
+    assert states[0][1].child_frame_id == "base_link_frd"
+    for i in (0, 1, n // 2, n - 1):
+        m = states[i][1]
+        assert odom_state(m) == contents.rows[STATE_TOPIC][stamp_ns(m)], i
+    wrenches = {stamp_ns(m): m for _, m in decoded[WRENCH_TOPIC]}
+    for k in (0, 1, n // 2, n - 1):
+        t_ns = k * 10_000_000
+        w = wrenches[t_ns]
+        assert w.header.frame_id == "base_link_frd"
+        assert (w.wrench.force.x, w.wrench.torque.y) == contents.rows[WRENCH_TOPIC][t_ns]
+        assert w.wrench.force.y == w.wrench.force.z == 0.0
+    errors = {stamp_ns(m): m for _, m in decoded["/guidance/frenet_error"]}
+    for k in (0, n // 2, n - 1):
+        t_ns = k * 10_000_000
+        p = errors[t_ns].point
+        assert (p.x, p.y, p.z) == contents.rows["/guidance/frenet_error"][t_ns]
+
+
+# ------------------------------------------------------------------ realtime
+
+
+def test_realtime_mode_tracks_wall_clock(runner):
+    duration = 5.0
+    params = {"sim.mode": "realtime", "sim.real_time_factor": 1.0,
+              "scenario.duration": duration}
+    bag = runner.workdir / "bag"
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    gui = runner.node("los_guidance_node", params)
+    ctl = runner.node("fsmc_controller_node", params)
+    assert runner.wait_for_text(rec, "recording", 60), runner.logs()
+    assert runner.wait_for_text(ctl, "law fsmc", 60), runner.logs()
+    time.sleep(1.0)  # let the three discover each other before the clock starts
+    sim = runner.node("sim_node", params)
+    assert runner.wait(sim, 60.0), f"realtime sim did not end\n{runner.logs()}"
+    assert sim.rc == 0, runner.logs()
+    assert runner.wait(rec, 10.0) and rec.rc == 0, runner.logs()
+    runner.stop([gui, ctl])
+
+    # phases of the sim process from its own log stamps (wall clock)
+    t_up, t_go, t_done = (sim.log_time(k) for k in ("steps of", "starting", "scenario done"))
+    assert None not in (t_up, t_go, t_done), runner.logs([sim])
+    run_wall = t_done - t_go
+    discovery = t_go - t_up
+    exit_wall = sim.t_start_wall + sim.wall - t_done
+
+    states = read_mcap(bag)[STATE_TOPIC]
+    stamps = np.array([stamp_ns(m) for _, m in states]) * 1e-9
+    log_t = np.array([lt for lt, _ in states]) * 1e-9
+    sim_span = float(stamps[-1] - stamps[0])
+    wall_span = float(log_t[-1] - log_t[0])
+    figure(f"realtime rtf 1, {duration:g} s: sim process wall {sim.wall:.3f} s = start-up "
+           f"{t_up - sim.t_start_wall:.3f} + waiting for subscribers {discovery:.3f} + run "
+           f"{run_wall:.3f} + exit {exit_wall:.3f}; last state stamp {stamps[-1]:.3f} s; "
+           f"recorded {len(states)} states spanning sim {sim_span:.3f} s over wall "
+           f"{wall_span:.3f} s")
+    assert abs(stamps[-1] - duration) <= 0.5, stamps[-1]
+    assert abs(run_wall - duration) <= 0.5, f"{duration} s of sim time took {run_wall} s wall"
+    assert sim_span >= duration - 0.5, f"recorder saw only {sim_span} s of the run"
+    assert abs(wall_span - sim_span) <= 0.5, (
+        f"sim time {sim_span:.3f} s advanced over {wall_span:.3f} s wall at rtf 1")
+    assert np.all(np.diff(stamps) > 0)
+    # about 5 s including start-up; the DDS discovery wait (reported above) is not pacing
+    assert 4.5 <= sim.wall - discovery <= 7.0, (
+        f"sim process ran {sim.wall:.3f} s wall ({discovery:.3f} s discovery)\n{runner.logs()}")
+
+
+# ------------------------------------------------------------------ long run + SIGINT
+
+
+def test_long_run_converges_and_sigint_stops_all(runner):
+    params = {"scenario.duration": 1000.0}
+    bag = runner.workdir / "bag"
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    gui = runner.node("los_guidance_node", params)
+    ctl = runner.node("fsmc_controller_node", params)
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})
+    probe = runner.probe_clock(20.5, 150.0)
+    assert runner.wait(probe, 180.0) and probe.rc == 0, runner.logs()
+    procs = [rec, gui, ctl, sim]
+    assert all(p.running for p in procs), runner.logs()
+    runner.snapshot_children(procs)
+    for p in procs:
+        runner.signal(p, signal.SIGINT)
+    runner.wait(procs, 3.0)
+    times = {p.name: p.exit_after_signal for p in procs}
+    figure("SIGINT -> exit [s]: " + ", ".join(
+        f"{k}={v:.3f}" if v is not None else f"{k}=still running" for k, v in times.items()))
+    slow = [p.name for p in procs if p.exit_after_signal is None or p.exit_after_signal > 3.0]
+    assert not slow, f"not stopped within 3 s of SIGINT: {slow}\n{runner.logs()}"
+    assert all(p.rc == 0 for p in procs), ({p.name: p.rc for p in procs}, runner.logs())
+    assert_no_tracebacks(runner)
+    assert_no_leftovers(runner, procs)
+
+    traj = trajectory(read_bag(bag))
+    t = traj["t"]
+    assert t[0] == 0.0 and t[-1] >= 20.5, t[-1]
+    assert stamp_gaps(t, DT) == [], "lockstep lost steps"
+    s_e = np.hypot(traj["x_e"], traj["z_e"])
+    i2, i20 = int(np.argmin(np.abs(t - 2.0))), int(np.argmin(np.abs(t - 20.0)))
+    figure(f"long run: s_e(2 s) = {s_e[i2]:.4f} m, s_e(20 s) = {s_e[i20]:.4f} m, "
+           f"bag ends at {t[-1]:.2f} s")
+    assert s_e[i20] < 0.5 and s_e[i20] < s_e[i2], (s_e[i2], s_e[i20])
+
+
+# ------------------------------------------------------------------ run_nodes.sh
+
+
+def _check_complete_bag(bag, duration: float, logs: str = "") -> None:
+    contents = read_bag(bag)
+    n = expected_messages(duration)
+    wrong = {t: contents.counts.get(t) for t in COUNTED_TOPICS if contents.counts.get(t) != n}
+    assert not wrong, (f"expected {n} messages per topic: {wrong}: "
+                       f"{missing_steps(contents, n, COUNTED_TOPICS)}\n{logs}")
+    assert contents.status == ["running", "done"]
+    traj = trajectory(contents)
+    assert len(traj["t"]) == n and abs(traj["t"][-1] - duration) < 1e-9
+    assert stamp_gaps(traj["t"], DT) == []
+
+
+def test_run_nodes_script_records_complete_bag(runner):
+    bag = runner.workdir / "bag"
+    script = runner.start("run_nodes", ["bash", RUN_NODES, "--duration", "5", "--record",
+                                        bag, "--log-dir", runner.log_dir])
+    assert runner.wait(script, 120.0), f"run_nodes.sh did not return\n{runner.logs()}"
+    figure(f"run_nodes.sh --duration 5 --record: {script.wall:.2f} s wall")
+    assert script.rc == 0, runner.logs()
+    assert_no_tracebacks(runner)
+    assert_no_leftovers(runner)
+    _check_complete_bag(bag, 5.0, runner.logs())
+    assert list(runner.log_dir.rglob("*.log")), "no node log under --log-dir"
+
+
+@pytest.mark.parametrize("target", ["script", "group"])
+def test_run_nodes_script_sigint_mid_run(runner, target):
+    """SIGINT to the script alone (its trap) or to its process group (Ctrl-C)."""
+    bag = runner.workdir / "bag"
+    script = runner.start("run_nodes", ["bash", RUN_NODES, "--duration", "1000", "--record",
+                                        bag, "--log-dir", runner.log_dir])
+    probe = runner.probe_clock(2.0, 120.0)
+    assert runner.wait(probe, 150.0) and probe.rc == 0, runner.logs()
+    assert script.running, runner.logs()
+    time.sleep(1.0)  # "about 3 s" into the run
+    runner.snapshot_children([script])
+    assert len(script.children) >= 4, [c.pid for c in script.children]
+    runner.signal(script, signal.SIGINT, group=(target == "group"))
+    runner.wait(script, 3.0)
+    elapsed = script.exit_after_signal
+    figure(f"run_nodes.sh SIGINT to {target}: exit after "
+           + (f"{elapsed:.3f} s" if elapsed is not None else "> 3 s"))
+    assert elapsed is not None and elapsed <= 3.0, f"still running 3 s after SIGINT\n" \
+                                                   f"{runner.logs()}"
+    assert script.rc == 130, f"rc {script.rc}\n{runner.logs()}"
+    assert_no_tracebacks(runner)
+    assert_no_leftovers(runner, [script])
+    contents = read_bag(bag)  # raises BagError if the recorder did not close the bag
+    traj = trajectory(contents)
+    assert traj["t"][-1] >= 2.0 and stamp_gaps(traj["t"], DT) == []
+
+
+# ------------------------------------------------------------------ colcon
+
+
+EXECUTABLES = (("auv_sim_node", "sim_node"), ("auv_los_guidance", "los_guidance_node"),
+               ("auv_fsmc_controller", "fsmc_controller_node"), ("auv_bag_tools", "recorder"))
+
+
+def test_colcon_build_and_run_from_install(runner, tmp_path):
+    ws = tmp_path / "ws"
+    shutil.copytree(ROOT / "src", ws / "src",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    env = dict(os.environ)
+    env["PATH"] = f"{VENV_BIN}{os.pathsep}{env.get('PATH', '')}"
+    t0 = time.monotonic()
+    build = subprocess.run([str(VENV_BIN / "colcon"), "build", "--base-paths", "src"],
+                           cwd=ws, env=env, capture_output=True, text=True, timeout=600)
+    figure(f"colcon build: {time.monotonic() - t0:.1f} s wall")
+    assert build.returncode == 0, f"colcon build failed:\n{build.stdout[-4000:]}\n" \
+                                  f"{build.stderr[-4000:]}"
+    for pkg, exe in EXECUTABLES:
+        path = ws / "install" / pkg / "lib" / pkg / exe
+        assert path.is_file() and os.access(path, os.X_OK), f"missing {path}"
+        assert (ws / "install" / pkg / "share" / "ament_index" / "resource_index" / "packages"
+                / pkg).is_file(), f"no ament index entry for {pkg}"
+    share_cfg = ws / "install/auv_bringup/share/auv_bringup/config/paper_scenario.yaml"
+    assert share_cfg.is_file()
+
+    # the sourced install tree shadows the venv's editable installs
+    where = runner.start("install_imports", ["bash", "-c", (
+        f"source install/setup.bash && {PYTHON} -c 'import auv_sim_node, auv_common; "
+        "print(auv_sim_node.__file__); print(auv_common.__file__)'")], cwd=ws)
+    assert runner.wait(where, 60.0) and where.rc == 0, runner.logs([where])
+    for line in where.stdout().split():
+        assert line.startswith(str(ws / "install")), where.stdout()
+
+    exe = "install/auv_sim_node/lib/auv_sim_node/sim_node"
+    bad = runner.start("installed_sim_bad_param", ["bash", "-c", (
+        f"source install/setup.bash && {exe} --ros-args --params-file {share_cfg} "
+        "-p sim.dt:=-1.0")], cwd=ws)
+    assert runner.wait(bad, 60.0), f"bad-parameter start did not exit\n{runner.logs([bad])}"
+    figure(f"installed sim_node with sim.dt:=-1: rc {bad.rc} after {bad.wall:.2f} s")
+    assert bad.rc not in (0, None), runner.logs([bad])
+    assert "sim.dt" in bad.stderr() + bad.stdout(), runner.logs([bad])
+    assert bad.wall < 30.0
+
+
+def test_domains_are_unique_within_session(runner, tmp_path):
+    other = DdsRunner(tmp_path / "other")
+    try:
+        assert other.domain != runner.domain
+        assert 10 <= runner.domain <= 100 and 10 <= other.domain <= 100
+    finally:
+        other.close()
