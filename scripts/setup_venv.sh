@@ -5,7 +5,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$ROOT/.venv"
 PY="${PYTHON:-python3}"
-PKGS=(auv_common auv_sim_node auv_los_guidance auv_fsmc_controller auv_evaluation auv_bag_tools auv_bringup)
+PKGS=(auv_common auv_sim_node auv_los_guidance auv_fsmc_controller auv_evaluation auv_bag_tools auv_bringup auv_campaign)
 stamp_input() {
   cat "$ROOT/requirements.txt" "$ROOT/requirements-test.txt"
   for p in "${PKGS[@]}"; do cat "$ROOT/src/$p/setup.py" "$ROOT/src/$p/package.xml"; done

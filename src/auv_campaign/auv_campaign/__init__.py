@@ -1,0 +1,1 @@
+"""auv_campaign: robustness campaigns on a batched closed loop."""

@@ -1,0 +1,381 @@
+"""Campaign report: campaign.json (per trial), campaign.md (rates, percentiles, worst trials), PNGs.
+
+Success of a trial = the SPEC §5 bounds of :data:`auv_evaluation.metrics.SPEC_BOUNDS` all
+met (and no divergence). The most influential parameter of a law is the sampled parameter
+with the largest |Spearman rank correlation| with s_e_max_ss over that law's trials.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shlex
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from auv_evaluation.metrics import SPEC_BOUNDS
+from matplotlib import rc_context
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from auv_campaign.sampling import Campaign
+
+Record = Mapping[str, Any]
+
+PERCENTILES = (5, 25, 50, 75, 95, 99)
+BOUND_LABELS = {"s_e_max_ss": "s_e < 0.05 m", "nu_e_max_ss": "\\|ν_e\\| < 0.01 rad",
+                "U_e_max_ss": "\\|U_e\\| < 0.05 m/s", "final_depth_error": "final depth < 0.05 m"}
+PCT_METRICS = (("s_e_max_ss", "max s_e, t ≥ t_ss [m]"),
+               ("tv_tau_u_ss", "total variation rate of τ_u, t ≥ t_ss [N/s]"),
+               ("tv_tau_q_ss", "total variation rate of τ_q, t ≥ t_ss [N·m/s]"))
+COLORS = {"smc": "tab:red", "fsmc": "tab:blue", "smc_bl": "tab:green"}
+RC = {"font.size": 10, "axes.titlesize": 10, "axes.labelsize": 10, "legend.fontsize": 9}
+FIGURES = ("hist_s_e_max_ss.png", "hist_chattering.png", "scatter_s_e_max_ss.png")
+
+
+def _finite(v: Any) -> Any:
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion k / n."""
+    if n == 0:
+        return 0.0, 1.0
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return max(0.0, c - h), min(1.0, c + h)
+
+
+def _ranks(v: np.ndarray) -> np.ndarray:
+    """Ranks with ties averaged."""
+    order = np.argsort(v, kind="mergesort")
+    r = np.empty(len(v))
+    r[order] = np.arange(len(v), dtype=float)
+    sv = v[order]
+    i = 0
+    while i < len(v):
+        j = i
+        while j + 1 < len(v) and sv[j + 1] == sv[i]:
+            j += 1
+        if j > i:
+            r[order[i:j + 1]] = 0.5 * (i + j)
+        i = j + 1
+    return r
+
+
+def spearman(x: np.ndarray, y: np.ndarray) -> float:
+    """Spearman rank correlation (0 when either side is constant)."""
+    if len(x) < 3:
+        return 0.0
+    rx, ry = _ranks(np.asarray(x, float)), _ranks(np.asarray(y, float))
+    sx, sy = rx.std(), ry.std()
+    if sx == 0 or sy == 0:
+        return 0.0
+    return float(np.mean((rx - rx.mean()) * (ry - ry.mean())) / (sx * sy))
+
+
+def by_law(records: Sequence[Record]) -> dict[str, list[Record]]:
+    out: dict[str, list[Record]] = {}
+    for r in records:
+        out.setdefault(str(r["law"]), []).append(r)
+    return out
+
+
+LOST_NU_E = 0.5  # rad: max |nu_e| after t_ss beyond this = lost control (pitched away, tumbling)
+
+
+def failure_mode(r: Record) -> str | None:
+    """None (success), 'diverged', 'lost control' or 'tracks, misses a bound'."""
+    if r["success"]:
+        return None
+    if r["diverged"]:
+        return "diverged"
+    if not float(r["nu_e_max_ss"]) < LOST_NU_E:
+        return "lost control"
+    return "tracks, misses a bound"
+
+
+def summary(campaign: Campaign, records: Sequence[Record]) -> dict[str, Any]:
+    """Per-law success rates, per-bound pass rates, percentiles and sensitivities."""
+    out: dict[str, Any] = {}
+    names = campaign.random_names
+    for law, recs in by_law(records).items():
+        n = len(recs)
+        k = sum(bool(r["success"]) for r in recs)
+        lo, hi = wilson(k, n)
+        se = np.array([r["s_e_max_ss"] for r in recs], float)
+        sens = {p: spearman(np.array([r["draw"][p] for r in recs]), se) for p in names}
+        out[law] = {
+            "trials": n, "successes": k, "success_rate": k / n if n else 0.0,
+            "success_ci95": [lo, hi],
+            "bound_pass_rate": {b: float(np.mean([float(r[b]) < lim for r in recs]))
+                                for b, lim in SPEC_BOUNDS.items()},
+            "diverged": int(sum(bool(r["diverged"]) for r in recs)),
+            "failure_modes": {mode: sum(failure_mode(r) == mode for r in recs)
+                              for mode in ("diverged", "lost control",
+                                           "tracks, misses a bound")},
+            "saturated_fraction_median_of_lost": float(np.median(
+                [r["saturated_fraction"] for r in recs if failure_mode(r) == "lost control"]
+                or [0.0])),
+            "percentiles": {m: {f"p{p}": float(v) for p, v in zip(
+                PERCENTILES, np.percentile(np.array([r[m] for r in recs], float),
+                                           PERCENTILES))}
+                            | {"max": float(np.max([r[m] for r in recs]))}
+                            for m, _ in PCT_METRICS},
+            "spearman_s_e_max_ss": dict(sorted(sens.items(), key=lambda kv: -abs(kv[1]))),
+        }
+    return out
+
+
+def severity(r: Record) -> float:
+    """Largest metric / bound over the SPEC §5 bounds (>= 1 fails; inf if diverged early)."""
+    return max(float(r[b]) / lim for b, lim in SPEC_BOUNDS.items())
+
+
+def reproduce_command(campaign: Campaign, trial: int, law: str) -> str:
+    """The one command that re-runs a trial's draw with the scalar loop."""
+    args = ["auv-campaign", campaign.source, "--trial", str(trial), "--law", law,
+            "--seed", str(campaign.seed)]
+    for key, opt in (("scenario.duration", "--duration"), ("scenario.t_ss", "--t-ss")):
+        if key in campaign.overrides:
+            args += [opt, repr(float(campaign.base[key]))]
+    return shlex.join(args)
+
+
+def _draw_text(campaign: Campaign, draw: Mapping[str, float], top: int | None = None) -> str:
+    """Sampled parameters as deviations from the base; with ``top``, the most extreme first.
+
+    Extremeness is |x - centre| / half-width (uniform) or / std (normal), x in the
+    distribution's own units (absolute value, factor on the base, or offset from it).
+    """
+    items = []
+    for d in campaign.parameters:
+        if d.kind == "fixed":
+            continue
+        v, b = float(draw[d.name]), float(campaign.base[d.name])
+        if d.mode == "factor" and b == 0.0:
+            continue  # a zero coefficient stays zero
+        x = {"abs": v, "factor": v / b if b else 0.0, "offset": v - b}[d.mode]
+        centre = 0.5 * (d.a + d.b) if d.kind == "uniform" else d.a
+        spread = 0.5 * (d.b - d.a) if d.kind == "uniform" else d.b
+        z = abs(x - centre) / spread if spread > 0 else 0.0
+        if d.mode == "factor":
+            txt = f"{d.name} {100 * (x - 1):+.1f} %"
+        elif d.mode == "offset":
+            txt = f"{d.name} {x:+.3g}"
+        else:
+            txt = f"{d.name} = {v:.4g}"
+        items.append((z, txt))
+    if top is not None:
+        items.sort(key=lambda it: -it[0])
+        items = items[:top]
+    return ", ".join(t for _, t in items)
+
+
+def write_json(path: Path, campaign: Campaign, records: Sequence[Record],
+               info: Mapping[str, Any]) -> None:
+    """campaign.json: the campaign, run info, per-law summary, one record per trial."""
+    doc = {
+        "campaign": {"name": campaign.name, "file": campaign.source,
+                     "base": campaign.base_path, "seed": campaign.seed,
+                     "trials": campaign.n_trials, "laws": list(campaign.laws),
+                     "overrides": campaign.overrides,
+                     "parameters": {d.name: d.describe() for d in campaign.parameters},
+                     "spec_bounds": SPEC_BOUNDS},
+        "run": dict(info),
+        "summary": summary(campaign, records),
+        "trials": [{k: _finite(v) for k, v in r.items()} for r in records],
+    }
+    path.write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n")
+
+
+def _fmt(v: float) -> str:
+    if not math.isfinite(v):
+        return "∞" if v > 0 else "—"
+    return f"{v:.3g}"
+
+
+def headline_table(summ: Mapping[str, Any]) -> list[str]:
+    """Markdown rows: success rate of each law against the SPEC §5 bounds."""
+    rows = ["| law | trials | success (all SPEC §5 bounds) | 95 % CI | "
+            + " | ".join(BOUND_LABELS[b] for b in SPEC_BOUNDS) + " | diverged |",
+            "|:---|---:|---:|:---:|" + "---:|" * len(SPEC_BOUNDS) + "---:|"]
+    for law, s in summ.items():
+        lo, hi = s["success_ci95"]
+        rows.append(f"| {law.upper()} | {s['trials']} | **{100 * s['success_rate']:.1f} %** "
+                    f"| {100 * lo:.1f}–{100 * hi:.1f} % | "
+                    + " | ".join(f"{100 * s['bound_pass_rate'][b]:.1f} %" for b in SPEC_BOUNDS)
+                    + f" | {s['diverged']} |")
+    return rows
+
+
+def write_markdown(path: Path, campaign: Campaign, records: Sequence[Record],
+                   info: Mapping[str, Any], figures: Sequence[str]) -> None:
+    """campaign.md: headline rates, uncertainties, percentiles, sensitivity, worst trials."""
+    summ = summary(campaign, records)
+    laws = list(summ)
+    L: list[str] = [f"# Robustness campaign: {campaign.name}", ""]
+    L += [f"`{info['command']}`", "",
+          f"Base config `{campaign.base_path}`; {campaign.n_trials} draws × "
+          f"{len(laws)} law(s) = {len(records)} runs of "
+          f"{campaign.base['scenario.duration']:g} s at dt = {campaign.base['sim.dt']:g} s, "
+          f"seed {campaign.seed}. Ran {info['date']} on {info['machine']}: "
+          f"{info['wall_s']:.1f} s wall with {info['where']} "
+          f"({info['us_per_trial_step']:.3f} µs per trial-step).", "",
+          "## Success rate against SPEC §5", "",
+          f"A trial succeeds when every bound holds after t_ss = "
+          f"{campaign.base['scenario.t_ss']:g} s (and the state stays finite).", ""]
+    L += headline_table(summ)
+    L += ["", f"Failure modes: *lost control* = max \\|ν_e\\| after t_ss ≥ {LOST_NU_E} rad "
+          "(the vehicle pitched away from the path or tumbled); *tracks, misses a bound* = "
+          "follows the path with an error above a SPEC §5 bound.", "",
+          "| law | diverged | lost control (median saturated share) | tracks, misses a bound |",
+          "|:---|---:|---:|---:|"]
+    for law, s in summ.items():
+        fm = s["failure_modes"]
+        L.append(f"| {law.upper()} | {fm['diverged']} | {fm['lost control']} "
+                 f"({100 * s['saturated_fraction_median_of_lost']:.0f} %) | "
+                 f"{fm['tracks, misses a bound']} |")
+    L += ["", "## Uncertainties", "", "| parameter | base value | draw |", "|:---|---:|:---|"]
+    for d in campaign.parameters:
+        L.append(f"| `{d.name}` | {float(campaign.base[d.name]):.6g} | {d.describe()} |")
+    if campaign.overrides:
+        L += ["", "Fixed overrides: " + ", ".join(f"`{k}` = {v!r}"
+                                                  for k, v in campaign.overrides.items()) + "."]
+    L += ["", "## Percentiles", ""]
+    for m, label in PCT_METRICS:
+        L += [f"**{label}**", "", "| law | " + " | ".join(f"p{p}" for p in PERCENTILES)
+              + " | max |", "|:---|" + "---:|" * (len(PERCENTILES) + 1)]
+        for law in laws:
+            pc = summ[law]["percentiles"][m]
+            L.append(f"| {law.upper()} | " + " | ".join(_fmt(pc[f"p{p}"]) for p in PERCENTILES)
+                     + f" | {_fmt(pc['max'])} |")
+        L.append("")
+    L += ["## Sensitivity", "",
+          "Spearman rank correlation of each sampled parameter with max s_e (t ≥ t_ss); "
+          "the eight largest in magnitude.", "",
+          "| parameter | " + " | ".join(f"ρ ({law.upper()})" for law in laws) + " |",
+          "|:---|" + "---:|" * len(laws)]
+    names = sorted(campaign.random_names, key=lambda p: -max(
+        abs(summ[law]["spearman_s_e_max_ss"].get(p, 0.0)) for law in laws))
+    for p in names[:8]:
+        L.append(f"| `{p}` | " + " | ".join(f"{summ[law]['spearman_s_e_max_ss'][p]:+.3f}"
+                                             for law in laws) + " |")
+    L += ["", "## Worst trials", "",
+          "Ranked by the largest metric / bound ratio over the SPEC §5 bounds (≥ 1 fails). "
+          "Each command re-runs the draw with the scalar loop (`auv-offline`'s) and prints its "
+          "metrics; the full draws are in `campaign.json`.", ""]
+    for law, recs in by_law(records).items():
+        worst = sorted(recs, key=lambda r: (-severity(r), r["trial"]))[:10]
+        L += [f"### {law.upper()}", "",
+              "| trial | worst ratio | max s_e [m] | max \\|ν_e\\| [rad] | max \\|U_e\\| [m/s] "
+              "| final depth err [m] | largest deviations of the draw | reproduce |",
+              "|---:|---:|---:|---:|---:|---:|:---|:---|"]
+        for r in worst:
+            L.append(f"| {r['trial']} | {_fmt(severity(r))} | {_fmt(r['s_e_max_ss'])} | "
+                     f"{_fmt(r['nu_e_max_ss'])} | {_fmt(r['U_e_max_ss'])} | "
+                     f"{_fmt(r['final_depth_error'])} | {_draw_text(campaign, r['draw'], 4)} | "
+                     f"`{reproduce_command(campaign, r['trial'], law)}` |")
+        L.append("")
+        L += ["<details><summary>full draws of these trials</summary>", ""]
+        for r in worst:
+            L.append(f"- trial {r['trial']}: {_draw_text(campaign, r['draw'])}")
+        L += ["", "</details>", ""]
+    if figures:
+        L += ["## Figures", ""]
+        for f in figures:
+            L += [f"![{f}]({f})", ""]
+    path.write_text("\n".join(L) + "\n")
+
+
+def _canvas(size: tuple[float, float]) -> Figure:
+    fig = Figure(figsize=size, dpi=110)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _log_bins(values: Sequence[np.ndarray], n: int = 40) -> np.ndarray:
+    v = np.concatenate([a[np.isfinite(a) & (a > 0)] for a in values] or [np.array([1.0])])
+    if len(v) == 0:
+        v = np.array([1e-3, 1.0])
+    lo, hi = np.log10(v.min()), np.log10(v.max())
+    if hi - lo < 1e-6:
+        lo, hi = lo - 0.5, hi + 0.5
+    return np.logspace(lo, hi, n + 1)
+
+
+def _metric(recs: Sequence[Record], key: str) -> np.ndarray:
+    v = np.array([r[key] for r in recs], float)
+    finite = v[np.isfinite(v)]
+    cap = finite.max() if len(finite) else 1.0
+    return np.where(np.isfinite(v), v, cap)  # diverged trials drawn at the largest value
+
+
+def write_figures(out: Path, campaign: Campaign, records: Sequence[Record]) -> list[str]:
+    """Histograms of s_e_max_ss and of the chattering figures; s_e_max_ss vs the top parameter."""
+    groups = by_law(records)
+    summ = summary(campaign, records)
+    with rc_context(RC):
+        fig = _canvas((7.5, 4.5))
+        ax = fig.add_subplot()
+        vals = {law: _metric(recs, "s_e_max_ss") for law, recs in groups.items()}
+        bins = _log_bins(list(vals.values()))
+        for law, v in vals.items():
+            rate = 100 * summ[law]["success_rate"]
+            ax.hist(v, bins=bins, histtype="stepfilled", alpha=0.45,
+                    color=COLORS.get(law, "tab:gray"), edgecolor=COLORS.get(law, "tab:gray"),
+                    label=f"{law.upper()} (success {rate:.1f} %)")
+        ax.axvline(SPEC_BOUNDS["s_e_max_ss"], color="k", ls="--", lw=1,
+                   label="SPEC §5 bound 0.05 m")
+        ax.set_xscale("log")
+        ax.set_xlabel("max s_e after t_ss [m] (log scale)")
+        ax.set_ylabel("trials")
+        ax.set_title(f"{campaign.name}: steady-state path error, {campaign.n_trials} draws")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(out / FIGURES[0])
+
+        fig = _canvas((10.0, 4.2))
+        for j, (key, label) in enumerate(PCT_METRICS[1:]):
+            ax = fig.add_subplot(1, 2, j + 1)
+            vals = {law: _metric(recs, key) for law, recs in groups.items()}
+            bins = _log_bins(list(vals.values()))
+            for law, v in vals.items():
+                ax.hist(v, bins=bins, histtype="stepfilled", alpha=0.45,
+                        color=COLORS.get(law, "tab:gray"), edgecolor=COLORS.get(law, "tab:gray"),
+                        label=law.upper())
+            ax.set_xscale("log")
+            ax.set_xlabel(label.replace(", t ≥ t_ss", "") + " (log)")
+            ax.set_ylabel("trials")
+            ax.legend()
+        fig.suptitle("Chattering after t_ss: total variation per second of the inputs")
+        fig.tight_layout()
+        fig.savefig(out / FIGURES[1])
+
+        fig = _canvas((5.0 * max(1, len(groups)), 4.3))
+        for j, (law, recs) in enumerate(groups.items()):
+            ax = fig.add_subplot(1, len(groups), j + 1)
+            sens = summ[law]["spearman_s_e_max_ss"]
+            if not sens:
+                continue
+            p = next(iter(sens))
+            x = np.array([r["draw"][p] for r in recs], float)
+            y = _metric(recs, "s_e_max_ss")
+            ok = np.array([bool(r["success"]) for r in recs])
+            ax.scatter(x[ok], y[ok], s=6, color=COLORS.get(law, "tab:gray"), alpha=0.6,
+                       label="meets SPEC §5")
+            ax.scatter(x[~ok], y[~ok], s=10, color="k", marker="x", alpha=0.7, label="fails")
+            ax.axhline(SPEC_BOUNDS["s_e_max_ss"], color="k", ls="--", lw=1)
+            ax.set_yscale("log")
+            ax.set_xlabel(f"{p} (Spearman ρ = {sens[p]:+.2f})")
+            ax.set_ylabel("max s_e after t_ss [m]")
+            ax.set_title(f"{law.upper()}: s_e vs its most influential parameter")
+            ax.legend(loc="best")
+        fig.tight_layout()
+        fig.savefig(out / FIGURES[2])
+    return list(FIGURES)

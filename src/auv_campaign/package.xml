@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>auv_campaign</name>
+  <version>0.1.0</version>
+  <description>Robustness campaigns: sampled scenarios on a batched (numpy) closed loop.</description>
+  <maintainer email="maintainers@auv-fsmc.invalid">AUV FSMC maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>auv_common</exec_depend>
+  <exec_depend>auv_evaluation</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,245 @@
+"""auv-campaign: sampling, the batched engine against the scalar loop, split invariance, report.
+
+The batched engine must reproduce the scalar cores (auv-offline's run_closed_loop) trial by
+trial: FSMC states within 1e-6 over a full 100 s run and both laws' metrics within 1 %.
+Trial 10 of the example campaign loses control (torque saturated ~99 % of the time, the
+vehicle tumbles): such a run is chaotic, so only its metrics are compared; the regular
+trials agree to ~1e-13.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shlex
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from auv_campaign.batch import CAPTURE_COLUMNS, METRIC_ARRAYS, run_batch
+from auv_campaign.cli import main as campaign_main
+from auv_campaign.runner import execute, plan_chunks
+from auv_campaign.sampling import CampaignError, load_campaign
+from auv_common.config import default_config_path, load_params_file
+from auv_evaluation.closed_loop import COLUMNS, run_closed_loop
+from auv_evaluation.metrics import METRIC_KEYS, compute_metrics
+from auv_evaluation.offline import main as offline_main
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "robustness.yaml"
+STATES = ("x", "z", "theta", "u", "w", "q")
+REGULAR = (0, 3, 4, 6)  # trials of the example campaign that track the path
+LOST = (10,)  # loses control under both laws (compared on metrics only)
+
+
+@pytest.fixture(scope="module")
+def campaign():
+    return load_campaign(EXAMPLE)
+
+
+def _rel(a: float, b: float) -> float:
+    return abs(a - b) / max(abs(b), 1e-300)
+
+
+# --- sampling -----------------------------------------------------------------------------
+
+
+def test_trial_draw_independent_of_batch_size():
+    small, large = load_campaign(EXAMPLE, trials=10), load_campaign(EXAMPLE, trials=100)
+    for k in (0, 3, 9):
+        assert small.draw(k) == large.draw(k)
+    chunks = plan_chunks(large, chunk_size=7)
+    by_trial = {t: d for c in chunks if c.law == "fsmc" for t, d in zip(c.trials, c.draws)}
+    assert by_trial[9] == small.draw(9)
+    assert small.draw(1) != small.draw(2)
+    assert load_campaign(EXAMPLE, seed=1).draw(3) != small.draw(3)
+
+
+def test_draws_follow_the_campaign_file(campaign):
+    base = load_params_file(default_config_path())
+    for k in range(50):
+        d = campaign.draw(k)
+        for name in ("plant.m11", "plant.m22", "plant.d33", "plant.B", "plant.l_cb"):
+            assert 0.8 * base[name] <= d[name] <= 1.2 * base[name]
+        assert d["plant.du2"] == 0.0 and d["plant.dq3"] == 0.0  # zero coefficients stay zero
+        assert d["disturbance.tau_Ez"] == 2.0 * base["disturbance.tau_Ez"]
+        assert 10.0 <= d["initial.z"] <= 12.0 and 1.2 <= d["initial.u"] <= 1.8
+        assert "nominal.m11" not in d  # the controller keeps the nominal model
+    assert campaign.laws == ("smc", "fsmc")
+
+
+@pytest.mark.parametrize("body, message", [
+    ("parameters: {plant.nope: 1.0}", "matches no sampleable"),
+    ("parameters: {sim.dt: {dist: uniform, low: 0.01, high: 0.02}}", "cannot vary per trial"),
+    ("parameters: {plant.m11: {dist: gamma, rel: 0.2}}", "dist must be"),
+    ("parameters: {plant.m11: {dist: uniform, rel: 0.2, sigma: 1}}", "unexpected key 'sigma'"),
+    ("parameters: {plant.m11: {dist: uniform, rel: 0.2, factor: [1, 2]}}", "uniform needs"),
+    ("parameters: {initial.u: {dist: uniform, low: -1.0, high: -0.5}}", "initial.u"),
+    ("law: pid", "law: expected"),
+    ("trials: 0", "trials: expected"),
+    ("surprise: 1", "unknown key"),
+])
+def test_campaign_file_errors(tmp_path, body, message):
+    f = tmp_path / "c.yaml"
+    f.write_text(f"base: paper\n{body}\n")
+    with pytest.raises(CampaignError, match=message):
+        load_campaign(f)
+
+
+# --- batched engine vs scalar loop ---------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def batch_and_scalar(campaign):
+    """Trials REGULAR + LOST of the example campaign: one batch per law, scalar run each."""
+    trials = REGULAR + LOST
+    cfgs = [campaign.config(k) for k in trials]
+    out = {}
+    for law in ("smc", "fsmc"):
+        res = run_batch(cfgs, law, capture=True)
+        out[law] = (trials, cfgs, res, [run_closed_loop(c, law) for c in cfgs])
+    return out
+
+
+def test_batch_fsmc_states_match_scalar_over_full_run(batch_and_scalar):
+    trials, cfgs, res, scalar = batch_and_scalar["fsmc"]
+    n = int(round(100.0 / 0.01)) + 1
+    for i, k in enumerate(trials):
+        if k not in REGULAR:
+            continue
+        bt = res.trial_trajectory(i)
+        assert len(bt["t"]) == len(scalar[i]["t"]) == n
+        for name in STATES:
+            np.testing.assert_allclose(bt[name], scalar[i][name], rtol=0, atol=1e-6,
+                                       err_msg=f"trial {k}, {name}")
+        for name in ("kappa_u", "kappa_q", "tau_u", "tau_q"):
+            np.testing.assert_allclose(bt[name], scalar[i][name], rtol=1e-6, atol=1e-6,
+                                       err_msg=f"trial {k}, {name}")
+
+
+@pytest.mark.parametrize("law", ["smc", "fsmc"])
+def test_batch_metrics_match_scalar(batch_and_scalar, law):
+    trials, cfgs, res, scalar = batch_and_scalar[law]
+    for i, k in enumerate(trials):
+        ms = compute_metrics(scalar[i], law, cfgs[i]["scenario.t_ss"], cfgs[i]["guidance.U_d"])
+        mb = res.trial_metrics(i)
+        assert set(mb) == set(METRIC_KEYS)
+        assert mb["law"] == law
+        for key in METRIC_ARRAYS:
+            assert _rel(mb[key], ms[key]) < 0.01, (k, key, mb[key], ms[key])
+    assert not res.diverged.any()
+
+
+def test_online_metrics_equal_metrics_of_captured_trajectory(batch_and_scalar):
+    trials, cfgs, res, _ = batch_and_scalar["fsmc"]
+    assert tuple(CAPTURE_COLUMNS) == tuple(COLUMNS)
+    for i in range(len(trials)):
+        m = compute_metrics(res.trial_trajectory(i), "fsmc", 60.0, 2.0)
+        for key in METRIC_ARRAYS:
+            assert _rel(res.trial_metrics(i)[key], m[key]) < 1e-9, key
+
+
+def test_mixed_law_batch_and_smc_bl(paper_cfg):
+    paper_cfg.update({"scenario.duration": 8.0, "scenario.t_ss": 5.0})
+    laws = ["smc", "fsmc", "smc_bl"]
+    mixed = run_batch([paper_cfg] * 3, laws)
+    for i, law in enumerate(laws):
+        alone = run_batch([paper_cfg], law)
+        assert mixed.trial_metrics(i) == alone.trial_metrics(0)
+        ms = compute_metrics(run_closed_loop(paper_cfg, law), law, 5.0, 2.0)
+        for key in METRIC_ARRAYS:
+            assert _rel(mixed.trial_metrics(i)[key], ms[key]) < 1e-6, (law, key)
+
+
+def test_divergence_stops_a_trial_like_the_scalar_loop(paper_cfg):
+    paper_cfg.update({"scenario.duration": 2.0, "scenario.t_ss": 0.0})
+    bad = dict(paper_cfg, **{"nominal.m33": 1e12, "controller.tau_q_max": math.inf,
+                             "controller.tau_u_max": math.inf})
+    res = run_batch([bad, paper_cfg], "fsmc")
+    scalar = run_closed_loop(bad, "fsmc")
+    assert res.diverged.tolist() == [True, False]
+    assert res.t_end[0] == pytest.approx(scalar["t"][-1]) and len(scalar["t"]) < 201
+    ms = compute_metrics(scalar, "fsmc", 0.0, 2.0)
+    for key in METRIC_ARRAYS:
+        assert _rel(res.trial_metrics(0)[key], ms[key]) < 1e-9, key
+
+
+# --- scale-out: identical whatever the split --------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def small_campaign():
+    return load_campaign(EXAMPLE, trials=6, duration=12.0, t_ss=8.0)
+
+
+@pytest.fixture(scope="module")
+def reference_records(small_campaign):
+    return execute(plan_chunks(small_campaign, chunk_size=6), workers=1, progress=False)
+
+
+def test_results_identical_for_chunking_and_workers(small_campaign, reference_records):
+    assert len(reference_records) == 12
+    assert execute(plan_chunks(small_campaign, chunk_size=4), progress=False) \
+        == reference_records
+    assert execute(plan_chunks(small_campaign, chunk_size=2), workers=2, progress=False) \
+        == reference_records
+
+
+def test_results_identical_on_dask_local_cluster(small_campaign, reference_records):
+    from dask import distributed  # a test dependency: fail, never skip, when missing
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        records = execute(plan_chunks(small_campaign, chunk_size=3),
+                          scheduler=cluster.scheduler_address, progress=False)
+    assert records == reference_records
+
+
+def test_scheduler_without_dask_is_a_clear_error(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)  # import fails
+    rc = campaign_main([str(EXAMPLE), "--trials", "2", "--duration", "2", "--t-ss", "1",
+                        "--scheduler", "tcp://127.0.0.1:1", "--no-progress"])
+    assert rc == 2
+    assert "--scheduler needs dask.distributed" in capsys.readouterr().err
+
+
+# --- CLI and report ---------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def report_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("campaign")
+    rc = campaign_main([str(EXAMPLE), "--trials", "6", "--duration", "70", "--out", str(out)])
+    assert rc == 0
+    return out
+
+
+def test_report_files(report_dir):
+    doc = json.loads((report_dir / "campaign.json").read_text())
+    assert len(doc["trials"]) == 12 and doc["campaign"]["seed"] == 20240601
+    rec = doc["trials"][0]
+    assert set(METRIC_KEYS) <= set(rec) and "plant.m22" in rec["draw"]
+    assert set(doc["summary"]) == {"smc", "fsmc"}
+    md = (report_dir / "campaign.md").read_text()
+    for text in ("## Success rate against SPEC §5", "| SMC | 6 |", "| FSMC | 6 |",
+                 "p50", "## Worst trials", "--trial", "## Sensitivity"):
+        assert text in md
+    for png in ("hist_s_e_max_ss.png", "hist_chattering.png", "scatter_s_e_max_ss.png"):
+        assert (report_dir / png).stat().st_size > 10_000
+        assert f"]({png})" in md
+
+
+def test_printed_command_reproduces_a_trial(report_dir, capsys):
+    doc = json.loads((report_dir / "campaign.json").read_text())
+    rec = next(r for r in doc["trials"] if r["trial"] == 4 and r["law"] == "fsmc")
+    capsys.readouterr()
+    assert campaign_main([str(EXAMPLE), "--trial", "4", "--law", "fsmc",
+                          "--duration", "70"]) == 0
+    (rerun,) = json.loads(capsys.readouterr().out)
+    assert rerun["draw"] == rec["draw"]
+    for key in METRIC_ARRAYS:
+        assert _rel(rerun["metrics"][key], rec[key]) < 0.01, key
+    # the equivalent auv-offline command line gives the same scalar run
+    argv = shlex.split(rerun["auv_offline"])[1:]
+    assert offline_main(argv) == 0
+    offline = json.loads(capsys.readouterr().out)
+    assert offline["s_e_max_ss"] == rerun["metrics"]["s_e_max_ss"]
