@@ -22,18 +22,21 @@ import argparse
 import datetime as dt
 import os
 import platform
-import re
 import statistics
 import sys
 import time
 from pathlib import Path
 
-from auv_campaign.batch import run_batch
-from auv_campaign.runner import auto_chunk_size, execute, plan_chunks
-from auv_campaign.sampling import load_campaign
-from auv_evaluation.closed_loop import run_closed_loop
-
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # bench/ is not an installed package
+
+from auv_campaign.batch import run_batch  # noqa: E402
+from auv_campaign.runner import auto_chunk_size, execute, plan_chunks  # noqa: E402
+from auv_campaign.sampling import load_campaign  # noqa: E402
+from auv_evaluation.closed_loop import run_closed_loop  # noqa: E402
+
+from bench.common import write_section  # noqa: E402
+
 EXAMPLE = ROOT / "examples" / "robustness.yaml"
 HEADING = "## Campaign engine (issue 7)"
 
@@ -147,21 +150,9 @@ def main(argv: list[str] | None = None) -> int:
     text = "\n".join(lines) + "\n"
     print(text)
     if args.write:
-        write_section(args.write, text)
+        write_section(args.write, HEADING, text)
         print(f"updated {args.write}", file=log)
     return 0
-
-
-def write_section(path: Path, section: str) -> None:
-    """Replace this benchmark's section of a markdown file (or append it)."""
-    old = path.read_text() if path.exists() else "# Benchmarks\n"
-    pattern = re.compile(rf"^{re.escape(HEADING)}\n.*?(?=^## |\Z)", re.S | re.M)
-    if pattern.search(old):
-        new = pattern.sub(lambda _: section + "\n", old, count=1)
-    else:
-        new = old.rstrip("\n") + "\n\n" + section
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(new.rstrip("\n") + "\n")
 
 
 if __name__ == "__main__":

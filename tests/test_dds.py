@@ -97,11 +97,12 @@ class LockstepBags:
         self.factory = factory
         self.runs: dict[tuple, object] = {}
 
-    def get(self, law: str, duration: float, label: str = ""):
+    def get(self, law: str, duration: float, label: str = "", env: dict | None = None):
         key = (law, duration, label)
         if key not in self.runs:
             wd = self.factory.mktemp(f"lockstep_{law}_{duration:g}{label}")
             runner = DdsRunner(wd)
+            runner.env.update(env or {})
             try:
                 params = {"controller.law": law, "scenario.duration": float(duration)}
                 run = run_lockstep(runner, wd / "bag", params)
@@ -198,6 +199,15 @@ def test_lockstep_is_deterministic(lockstep_bags):
     long = _state_arrays(lockstep_bags.get("fsmc", 20.0), expected_messages(20.0))
     for c, col in a.items():
         assert np.array_equal(col, long[c][:n]), f"{c}: 10 s and 20 s runs differ"
+
+
+def test_lockstep_states_do_not_depend_on_the_executor(lockstep_bags):
+    n = expected_messages(10.0)
+    events = _state_arrays(lockstep_bags.get("fsmc", 10.0, "a"), n)
+    single = _state_arrays(lockstep_bags.get("fsmc", 10.0, "single",
+                                             env={"AUV_EXECUTOR": "single"}), n)
+    for c, col in events.items():
+        assert np.array_equal(col, single[c]), f"{c}: EventsExecutor and single runs differ"
 
 
 # ------------------------------------------------------------------ message counts, mcap

@@ -70,6 +70,16 @@ def test_missing_params_file_parameter_is_named(runner, tmp_path):
     assert "is missing" in p.stderr()
 
 
+def test_unknown_executor_stops_the_node_naming_it(runner):
+    p = runner.start("sim", [VENV_BIN / "sim_node", "--ros-args", "--params-file",
+                             str(Path(__file__).resolve().parents[1] / "src" / "auv_bringup"
+                                 / "config" / "paper_scenario.yaml")],
+                     env={"AUV_EXECUTOR": "multi"})
+    assert runner.wait(p, 15) and p.rc == 2
+    lines = [line for line in p.stderr().splitlines() if "bad configuration" in line]
+    assert len(lines) == 1 and "AUV_EXECUTOR='multi'" in lines[0], p.stderr()
+
+
 # ------------------------------------------------------------------ 2. bad messages
 
 INJECTOR = r"""

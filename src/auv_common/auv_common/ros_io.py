@@ -99,21 +99,41 @@ def clock_msg(t_ns: int) -> Clock:
     return Clock(clock=time_msg(t_ns))
 
 
-def state_msg(t_ns: int, state: Sequence[float]) -> Odometry:
-    """Odometry of state (x, z, theta, u, w, q) per SPEC §2."""
+def fill_clock(m: Clock, t_ns: int) -> Clock:
+    set_stamp(m.clock, t_ns)
+    return m
+
+
+def set_stamp(stamp: Time, t_ns: int) -> None:
+    """Write ``t_ns`` into an existing builtin_interfaces/Time in place."""
+    stamp.sec, stamp.nanosec = divmod(t_ns, 1_000_000_000)
+
+
+def fill_state(m: Odometry, t_ns: int, state: Sequence[float]) -> Odometry:
+    """Write state (x, z, theta, u, w, q) into an Odometry in place, per SPEC §2.
+
+    Filling one message per publisher instead of building a new one each step saves
+    ~10 µs per message (docs/benchmarks.md); publish() copies, so reuse is safe.
+    """
     x, z, theta, u, w, q = state
+    set_stamp(m.header.stamp, t_ns)
+    pose, twist = m.pose.pose, m.twist.twist
+    pose.position.x = float(x)
+    pose.position.z = float(z)
+    pose.orientation.w = math.cos(0.5 * theta)
+    pose.orientation.y = math.sin(0.5 * theta)
+    twist.linear.x = float(u)
+    twist.linear.z = float(w)
+    twist.angular.y = float(q)
+    return m
+
+
+def state_msg(t_ns: int, state: Sequence[float]) -> Odometry:
+    """A new Odometry of state (x, z, theta, u, w, q) per SPEC §2."""
     m = Odometry()
-    m.header.stamp = time_msg(t_ns)
     m.header.frame_id = FRAME_WORLD
     m.child_frame_id = FRAME_BODY
-    m.pose.pose.position.x = float(x)
-    m.pose.pose.position.z = float(z)
-    m.pose.pose.orientation.w = math.cos(0.5 * theta)
-    m.pose.pose.orientation.y = math.sin(0.5 * theta)
-    m.twist.twist.linear.x = float(u)
-    m.twist.twist.linear.z = float(w)
-    m.twist.twist.angular.y = float(q)
-    return m
+    return fill_state(m, t_ns, state)
 
 
 def state_from_msg(m: Odometry) -> tuple[float, float, float, float, float, float]:
@@ -124,13 +144,17 @@ def state_from_msg(m: Odometry) -> tuple[float, float, float, float, float, floa
     return (p.x, p.z, theta, tw.linear.x, tw.linear.z, tw.angular.y)
 
 
-def wrench_msg(t_ns: int, tau_u: float, tau_q: float) -> WrenchStamped:
-    m = WrenchStamped()
-    m.header.stamp = time_msg(t_ns)
-    m.header.frame_id = FRAME_BODY
+def fill_wrench(m: WrenchStamped, t_ns: int, tau_u: float, tau_q: float) -> WrenchStamped:
+    set_stamp(m.header.stamp, t_ns)
     m.wrench.force.x = float(tau_u)
     m.wrench.torque.y = float(tau_q)
     return m
+
+
+def wrench_msg(t_ns: int, tau_u: float, tau_q: float) -> WrenchStamped:
+    m = WrenchStamped()
+    m.header.frame_id = FRAME_BODY
+    return fill_wrench(m, t_ns, tau_u, tau_q)
 
 
 def wrench_from_msg(m: WrenchStamped) -> tuple[float, float]:
@@ -139,25 +163,42 @@ def wrench_from_msg(m: WrenchStamped) -> tuple[float, float]:
 
 def _stamped(msg_type: type, t_ns: int, frame: str):
     m = msg_type()
-    m.header.stamp = time_msg(t_ns)
+    set_stamp(m.header.stamp, t_ns)
     m.header.frame_id = frame
     return m
 
 
-def guidance_msgs(t_ns: int, g) -> dict[str, object]:
-    """Messages of one guidance output (auv_los_guidance GuidanceOutput), keyed by topic."""
-    los = _stamped(Vector3Stamped, t_ns, FRAME_FRENET)
-    los.vector.x, los.vector.y, los.vector.z = g.nu_los, g.s_dot, g.sigma
-    ref = _stamped(TwistStamped, t_ns, FRAME_BODY)
+GUIDANCE_FRAMES = {TOPIC_LOS: FRAME_FRENET, TOPIC_REFERENCE: FRAME_BODY,
+                   TOPIC_FEEDFORWARD: FRAME_BODY, TOPIC_FRENET_ERROR: FRAME_FRENET,
+                   TOPIC_VIRTUAL_TARGET: FRAME_WORLD}
+
+
+def new_guidance_msgs() -> dict[str, object]:
+    """One empty message per guidance topic (frames set), for :func:`fill_guidance`."""
+    return {topic: _stamped(SUITE_TOPICS[topic], 0, frame)
+            for topic, frame in GUIDANCE_FRAMES.items()}
+
+
+def fill_guidance(msgs: dict[str, object], t_ns: int, g) -> dict[str, object]:
+    """Write one guidance output (auv_los_guidance GuidanceOutput) into ``msgs`` in place."""
+    los, ref = msgs[TOPIC_LOS], msgs[TOPIC_REFERENCE]
+    ff, err, target = msgs[TOPIC_FEEDFORWARD], msgs[TOPIC_FRENET_ERROR], msgs[TOPIC_VIRTUAL_TARGET]
+    for m in (los, ref, ff, err, target):
+        set_stamp(m.header.stamp, t_ns)
+    v = los.vector
+    v.x, v.y, v.z = g.nu_los, g.s_dot, g.sigma
     ref.twist.linear.x, ref.twist.angular.y = g.u_d, g.q_d
-    ff = _stamped(AccelStamped, t_ns, FRAME_BODY)
     ff.accel.linear.x, ff.accel.angular.y, ff.accel.angular.x = g.u_d_dot, g.q_d_dot, g.alpha_dot
-    err = _stamped(PointStamped, t_ns, FRAME_FRENET)
-    err.point.x, err.point.y, err.point.z = g.x_e, g.nu_e, g.z_e
-    target = _stamped(PointStamped, t_ns, FRAME_WORLD)
-    target.point.x, target.point.y, target.point.z = g.x_F, g.s, g.z_F
-    return {TOPIC_LOS: los, TOPIC_REFERENCE: ref, TOPIC_FEEDFORWARD: ff,
-            TOPIC_FRENET_ERROR: err, TOPIC_VIRTUAL_TARGET: target}
+    p = err.point
+    p.x, p.y, p.z = g.x_e, g.nu_e, g.z_e
+    p = target.point
+    p.x, p.y, p.z = g.x_F, g.s, g.z_F
+    return msgs
+
+
+def guidance_msgs(t_ns: int, g) -> dict[str, object]:
+    """New messages of one guidance output, keyed by topic."""
+    return fill_guidance(new_guidance_msgs(), t_ns, g)
 
 
 class ControllerReference:
@@ -179,11 +220,18 @@ class ControllerReference:
         return tuple(getattr(self, k) for k in self.__slots__)
 
 
+def fill_gains(m: Vector3Stamped, t_ns: int, kappa_u: float, kappa_q: float, sat_u: bool,
+               sat_q: bool) -> Vector3Stamped:
+    set_stamp(m.header.stamp, t_ns)
+    v = m.vector
+    v.x, v.y, v.z = kappa_u, kappa_q, float(sat_u + 2 * sat_q)
+    return m
+
+
 def gains_msg(t_ns: int, kappa_u: float, kappa_q: float, sat_u: bool, sat_q: bool
               ) -> Vector3Stamped:
-    m = _stamped(Vector3Stamped, t_ns, FRAME_BODY)
-    m.vector.x, m.vector.y, m.vector.z = kappa_u, kappa_q, float(sat_u + 2 * sat_q)
-    return m
+    return fill_gains(_stamped(Vector3Stamped, 0, FRAME_BODY), t_ns, kappa_u, kappa_q,
+                      sat_u, sat_q)
 
 
 def all_finite(values: Sequence[float]) -> bool:

@@ -53,18 +53,34 @@ class SuiteNode(Node):
         self.exit_code = code
 
 
+EXECUTOR_ENV = "AUV_EXECUTOR"
+DEFAULT_EXECUTOR = "events"  # docs/benchmarks.md: 1.7x the lockstep rate of "single"
+
+
+def make_executor(kind: str) -> Any:
+    """The executor every suite node spins: ``events`` (rclpy.experimental.EventsExecutor,
+    in Jazzy's rclpy) or ``single`` (SingleThreadedExecutor, the conservative fallback)."""
+    if kind == "single":
+        return SingleThreadedExecutor()
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor()
+    raise ConfigError(f"{EXECUTOR_ENV}={kind!r}: expected 'single' or 'events'")
+
+
 def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None) -> int:
     """Init rclpy, build the node, spin until it finishes or a signal arrives; exit code."""
     rclpy.init(args=args if args is not None else sys.argv)
     node = None
     try:
+        executor = make_executor(os.environ.get(EXECUTOR_ENV, DEFAULT_EXECUTOR))
         node = factory()
     except ConfigError as exc:
         name = os.path.basename(sys.argv[0]) or "auv"
         rclpy.logging.get_logger(name).fatal(f"bad configuration: {exc}")
         rclpy.try_shutdown()
         return 2
-    executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
         while rclpy.ok() and not node.finished:

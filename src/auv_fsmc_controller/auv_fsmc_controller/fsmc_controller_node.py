@@ -36,6 +36,8 @@ class FsmcControllerNode(SuiteNode):
         self.pending: dict[int, dict[str, object]] = {}
         self.last_t_ns = -1
         self.last_wrench: ros_io.WrenchStamped | None = None
+        self.wrench_out = ros_io.wrench_msg(0, 0.0, 0.0)  # filled in place each step
+        self.gains_out = ros_io.gains_msg(0, 0.0, 0.0, False, False)
         self.rejected = 0
         for topic in PARTS:
             self.create_subscription(ros_io.SUITE_TOPICS[topic], topic,
@@ -88,10 +90,10 @@ class FsmcControllerNode(SuiteNode):
             self.event(f"non-finite wrench computed at t_ns={t_ns}: zero wrench")
             self.publish_zero(t_ns)
             return
-        self.last_wrench = ros_io.wrench_msg(t_ns, c.tau_u, c.tau_q)
+        self.last_wrench = ros_io.fill_wrench(self.wrench_out, t_ns, c.tau_u, c.tau_q)
         self.pub_wrench.publish(self.last_wrench)
-        self.pub_gains.publish(ros_io.gains_msg(t_ns, c.kappa_u, c.kappa_q,
-                                                c.saturated_u, c.saturated_q))
+        self.pub_gains.publish(ros_io.fill_gains(self.gains_out, t_ns, c.kappa_u, c.kappa_q,
+                                                 c.saturated_u, c.saturated_q))
 
     def on_watchdog(self) -> None:
         """Realtime: while no state comes, command a zero wrench at 20 Hz (warn once)."""

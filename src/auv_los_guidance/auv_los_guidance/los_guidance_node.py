@@ -33,6 +33,7 @@ class LosGuidanceNode(SuiteNode):
         self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_RELIABLE)
         self.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, self.on_state,
                                  ros_io.QOS_RELIABLE)
+        self.out = ros_io.new_guidance_msgs()  # filled in place each step
         self.last_t_ns: int | None = None
         self.last_good = None  # last finite GuidanceOutput
         self.rejected = 0
@@ -43,7 +44,7 @@ class LosGuidanceNode(SuiteNode):
         self.get_logger().warning(text, throttle_duration_sec=1.0)
 
     def publish(self, t_ns: int, g) -> None:
-        for topic, msg in ros_io.guidance_msgs(t_ns, g).items():
+        for topic, msg in ros_io.fill_guidance(self.out, t_ns, g).items():
             self.pubs[topic].publish(msg)
 
     def resume(self, t_ns: int, state: tuple[float, ...]) -> None:

@@ -38,6 +38,8 @@ class SimNode(SuiteNode):
         self.max_pitch = cfg["sim.max_pitch"]
         self.pub_clock = self.create_publisher(ros_io.Clock, ros_io.TOPIC_CLOCK,
                                                ros_io.QOS_RELIABLE)
+        self.clock_out = ros_io.clock_msg(0)  # filled in place each step
+        self.state_out = ros_io.state_msg(0, (0.0,) * 6)
         self.pub_state = self.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE,
                                                ros_io.QOS_RELIABLE)
         self.pub_status = self.create_publisher(String, ros_io.TOPIC_STATUS, ros_io.QOS_LATCHED)
@@ -46,6 +48,7 @@ class SimNode(SuiteNode):
                                  ros_io.QOS_RELIABLE)
         self.k = 0
         self.started = False
+        self.started_wall = 0.0  # time.monotonic() of the first state
         self.matched_at: float | None = None
         self.tau = (0.0, 0.0)  # held wrench (realtime), N and N m
         self.rejected = 0
@@ -71,6 +74,7 @@ class SimNode(SuiteNode):
                     self.matched_at = time.monotonic()
             elif time.monotonic() - self.matched_at >= MATCH_SETTLE:
                 self.started = True  # discovery is asymmetric: the readers have matched us too
+                self.started_wall = time.monotonic()
                 self.get_logger().info("subscribers matched; starting")
         return self.started
 
@@ -85,8 +89,8 @@ class SimNode(SuiteNode):
 
     def publish_state(self) -> None:
         t_ns = self.t_ns()
-        self.pub_clock.publish(ros_io.clock_msg(t_ns))
-        self.pub_state.publish(ros_io.state_msg(t_ns, self.plant.state))
+        self.pub_clock.publish(ros_io.fill_clock(self.clock_out, t_ns))
+        self.pub_state.publish(ros_io.fill_state(self.state_out, t_ns, self.plant.state))
         self.wait_since = time.monotonic()
 
     def envelope_breach(self) -> str | None:
@@ -113,8 +117,10 @@ class SimNode(SuiteNode):
             self.finish(3)
         elif self.k >= self.n_steps:
             self.publish_state()
-            self.get_logger().info(f"scenario done at t = {self.t_ns() * 1e-9:.2f} s "
-                                   f"({self.rejected} wrenches rejected)")
+            t, wall = self.t_ns() * 1e-9, time.monotonic() - self.started_wall
+            self.get_logger().info(f"scenario done at t = {t:.2f} s in {wall:.2f} s wall "
+                                   f"({t / wall:.2f}x real time; "
+                                   f"{self.rejected} wrenches rejected)")
             self.status(ros_io.STATUS_DONE)
             self.finish(0)
 

@@ -1,0 +1,1 @@
+"""Benchmarks of the suite (issue 6): run with ``scripts/bench.sh`` (``python -m bench``)."""
