@@ -123,9 +123,13 @@ def _main(argv: list[str]) -> int:
 
 
 def max_lossless(results: list[FloodResult]) -> float | None:
-    """The highest achieved publish rate [msg/s] whose messages all reached the bag."""
-    good = [r.rate_sent for r in results if r.ok and r.lost == 0]
-    return max(good) if good else None
+    """The highest achieved rate [msg/s] up to which every tested rate reached the bag whole."""
+    best = None
+    for r in sorted(results, key=lambda r: r.rate_target):
+        if not r.ok or r.lost:
+            break
+        best = r.rate_sent
+    return best
 
 
 __all__ = ["FloodResult", "evaluator_seconds", "flood", "max_lossless", "median"]

@@ -264,7 +264,8 @@ def bench_bags(res: Results, z: Sizes, quick: bool, work: Path, bag: Path | None
     base = bag_io.max_lossless(found["single"])
     demand = 9 * 100 * suite_rtf if suite_rtf else None
     tested = ", ".join(f"{f.rate_sent:.0f}: {f.lost} lost" for f in found["events"])
-    res.add(S4, "recorder: highest tested rate with no loss (EventsExecutor)", best, "msg/s",
+    res.add(S4, "recorder: highest rate with no loss at it or below (EventsExecutor)", best,
+            "msg/s",
             target=f">= lockstep demand {fmt(demand)} msg/s" if demand else "",
             ok=_ok(quick, best is not None and demand is not None and best >= demand),
             note=f"tested {tested}")

@@ -137,3 +137,44 @@ def test_replay_rejects_unknown_topic(good_bag: Path, tmp_path: Path) -> None:
                        env=_env(tmp_path, DOMAIN + 2), capture_output=True, text=True, timeout=30)
     assert r.returncode == 2
     assert "/not/recorded" in r.stderr
+
+
+def _rosbags_contents(bag: Path):
+    """Every message decoded by rosbags itself: the reference for the fast CDR path."""
+    from auv_evaluation.bag import BagContents
+
+    ref = BagContents(bag)
+    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        for conn, rx, raw in reader.messages():
+            ref.add(conn.topic, rx, reader.deserialize(raw, conn.msgtype))
+    return ref
+
+
+def test_fast_cdr_decoding_equals_rosbags(good_bag: Path) -> None:
+    from auv_evaluation.bag import EXTRACT
+
+    fast, ref = read_bag(good_bag), _rosbags_contents(good_bag)
+    assert fast.counts == ref.counts
+    assert fast.state_receipts == ref.state_receipts
+    for topic in EXTRACT:
+        assert len(fast.rows[topic]) > 400, topic
+        assert fast.rows[topic] == ref.rows[topic], topic  # bit for bit
+
+
+def test_messages_with_another_layout_fall_back_to_rosbags(good_bag: Path, tmp_path: Path) -> None:
+    """Frame ids of another length in the middle of a topic: decoded one by one, still right."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    out = tmp_path / "mixed"
+    with AnyReader([good_bag], default_typestore=store) as reader, \
+            Writer(out, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conns = {c.topic: writer.add_connection(c.topic, c.msgtype, typestore=store)
+                 for c in reader.connections}
+        for i, (conn, rx, raw) in enumerate(reader.messages()):
+            if conn.topic == "/auv/state" and i % 7 == 0:
+                msg = reader.deserialize(raw, conn.msgtype)
+                msg.header.frame_id = "a_much_longer_world_frame_name"
+                raw = store.serialize_cdr(msg, conn.msgtype)
+            writer.write(conns[conn.topic], rx, raw)
+    fast, ref = read_bag(out), _rosbags_contents(out)
+    assert fast.rows["/auv/state"] == ref.rows["/auv/state"]
+    assert fast.counts == ref.counts

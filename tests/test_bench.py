@@ -41,7 +41,7 @@ def test_bench_quick_runs_every_section(tmp_path):
                   "floor: bare 3-process ring, same topics / types / QoS / executor",
                   "lockstep suite, 100 Hz control (sim + guidance + FSMC)",
                   "ratio lockstep step / floor", "lockstep real-time factor",
-                  "recorder: highest tested rate with no loss (EventsExecutor)"):
+                  "recorder: highest rate with no loss at it or below (EventsExecutor)"):
         value = figures[label]["value"]
         assert value is not None and math.isfinite(value) and value > 0, (label, value)
     assert all(f["passed"] is None for f in figures.values()), "--quick must not judge targets"

@@ -96,3 +96,12 @@ def test_format_metrics_table_shape() -> None:
     assert "| samples with τ_u or τ_q saturated [%] | 50.00 |" in table
     bad = dict(m, s_e_max_ss=np.float64(1.0))
     assert "**FAIL**" in format_metrics_table([bad])
+
+
+def test_parallel_figures_equal_sequential(study: tuple, tmp_path: Path) -> None:
+    runs, _, U_d = study
+    one = make_figures(runs, tmp_path / "one", U_d, workers=1)
+    two = make_figures(runs, tmp_path / "two", U_d, workers=2)
+    assert [p.name for p in one] == [p.name for p in two]
+    for a, b in zip(one, two):
+        assert a.read_bytes() == b.read_bytes(), a.name

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
+TOPIC_CLOCK = "/clock"
 TOPIC_STATE = "/auv/state"
 TOPIC_WRENCH = "/cmd/wrench"
 TOPIC_LOS = "/guidance/los"
@@ -57,6 +59,59 @@ EXTRACT = {
 }
 
 
+# Fast path: EXTRACT's float64 fields read straight from the CDR bytes of all messages of a
+# topic at once. Per topic: (strings after the stamp, index of each wanted double among the
+# doubles that follow). Odometry: frame_id, child_frame_id, then pose (position 3,
+# orientation 4, covariance 36) and twist (linear 3, angular 3, ...). Messages whose layout
+# differs (other endianness, other frame ids) go through rosbags. Cross-checked against
+# rosbags in test_bags.py.
+_FAST = {
+    TOPIC_STATE: (2, (0, 2, 4, 6, 43, 45, 47)),  # x z | o.y o.w | u w q
+    TOPIC_WRENCH: (1, (0, 4)),
+    TOPIC_LOS: (1, (0, 1, 2)),
+    TOPIC_REFERENCE: (1, (0, 4)),
+    TOPIC_FEEDFORWARD: (1, (0, 4, 3)),
+    TOPIC_FRENET_ERROR: (1, (0, 1, 2)),
+    TOPIC_VIRTUAL_TARGET: (1, (0, 1, 2)),
+    TOPIC_GAINS: (1, (0, 1, 2)),
+}
+
+
+def _doubles_offset(raw: bytes, n_strings: int) -> int | None:
+    """Byte offset of the first float64 after the header strings, or None if not CDR_LE."""
+    if len(raw) < 12 or raw[0] != 0 or raw[1] != 1:
+        return None
+    pos = 12  # 4-byte encapsulation header + stamp (int32 sec, uint32 nanosec)
+    for _ in range(n_strings):
+        pos += (-(pos - 4)) % 4
+        if pos + 4 > len(raw):
+            return None
+        pos += 4 + int.from_bytes(raw[pos:pos + 4], "little")
+    return pos + (-(pos - 4)) % 8  # CDR aligns from the end of the encapsulation header
+
+
+def decode_block(topic: str, raws: list[bytes]) -> tuple[np.ndarray, np.ndarray] | None:
+    """(stamps ns, values n x k) of same-layout CDR messages, or None when they differ."""
+    n_strings, wanted = _FAST[topic]
+    first = raws[0]
+    pos = _doubles_offset(first, n_strings)
+    size = len(first)
+    if pos is None or pos + 8 * (max(wanted) + 1) > size or any(len(r) != size for r in raws):
+        return None
+    a = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), size)
+    if not ((a[:, :4] == a[0, :4]).all() and (a[:, 12:pos] == a[0, 12:pos]).all()):
+        return None  # other frame ids somewhere: lengths agree by chance
+    head = a[:, 4:12].copy().view("<u4")
+    stamps = head[:, 0].astype(np.int64).view(np.int64)
+    stamps = np.where(stamps >= 2**31, stamps - 2**32, stamps) * 1_000_000_000 + head[:, 1]
+    cols = np.stack([a[:, pos + 8 * i:pos + 8 * i + 8].copy().view("<f8")[:, 0]
+                     for i in wanted], axis=1)
+    if topic == TOPIC_STATE:  # pitch-only quaternion -> theta, as _state_row computes it
+        theta = [2.0 * math.atan2(y, w) for y, w in zip(cols[:, 2].tolist(), cols[:, 3].tolist())]
+        cols = np.column_stack([cols[:, 0], cols[:, 1], theta, cols[:, 4:]])
+    return stamps, cols
+
+
 class BagContents:
     """Everything the evaluation uses from one bag."""
 
@@ -68,6 +123,35 @@ class BagContents:
         self.events: list[str] = []
         self.state_receipts: list[tuple[int, int]] = []  # (bag receive ns, stamp ns) per state
         self.recovered: str | None = None  # set when read without metadata / summary
+        self._raw: dict[str, tuple[list[int], list[bytes]]] = {}  # topic -> (rx ns, CDR)
+
+    def add_raw(self, topic: str, receive_ns: int, raw: bytes) -> bool:
+        """Buffer a data message's CDR bytes for :meth:`decode_buffered`; False if not one."""
+        if topic not in _FAST:
+            return False
+        buf = self._raw.setdefault(topic, ([], []))
+        buf[0].append(receive_ns)
+        buf[1].append(bytes(raw))
+        return True
+
+    def count(self, topic: str) -> None:
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+
+    def decode_buffered(self, deserialize: Callable[[str, bytes], object]) -> None:
+        """Decode the buffered messages: per topic in one block, else one by one."""
+        for topic, (receipts, raws) in self._raw.items():
+            block = decode_block(topic, raws)
+            if block is None:
+                for rx, raw in zip(receipts, raws):
+                    self.add(topic, rx, deserialize(topic, raw))
+                continue
+            stamps, cols = block
+            stamp_list = stamps.tolist()
+            self.counts[topic] = self.counts.get(topic, 0) + len(raws)
+            if topic == TOPIC_STATE:
+                self.state_receipts.extend(zip(receipts, stamp_list))
+            self.rows[topic].update(zip(stamp_list, map(tuple, cols.tolist())))
+        self._raw.clear()
 
     def add(self, topic: str, receive_ns: int, msg) -> None:
         self.counts[topic] = self.counts.get(topic, 0) + 1
@@ -88,8 +172,15 @@ def _reason(exc: Exception) -> str:
 
 def _read_indexed(path: Path, out: BagContents) -> None:
     with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        types = {}
         for conn, receive_ns, raw in reader.messages():
-            out.add(conn.topic, receive_ns, reader.deserialize(raw, conn.msgtype))
+            topic = conn.topic
+            types[topic] = conn.msgtype
+            if topic == TOPIC_CLOCK:
+                out.count(topic)  # /clock repeats the state stamps: counted, not decoded
+            elif not out.add_raw(topic, receive_ns, raw):
+                out.add(topic, receive_ns, reader.deserialize(raw, conn.msgtype))
+        out.decode_buffered(lambda topic, raw: reader.deserialize(raw, types[topic]))
 
 
 def _read_sequential(path: Path, out: BagContents) -> None:

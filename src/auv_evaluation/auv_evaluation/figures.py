@@ -7,6 +7,8 @@ Uses matplotlib's object API with the Agg canvas only, so no pyplot state is tou
 
 from __future__ import annotations
 
+import os
+import traceback
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
@@ -164,42 +166,76 @@ def _path_figure(ordered: list[tuple[str, Trajectory, dict]], path: Path) -> Pat
                    path)
 
 
+def run_jobs(jobs: Sequence[Callable[[], object]], workers: int) -> None:
+    """Run independent jobs, split over ``workers`` forked processes (POSIX; else in turn)."""
+    if workers <= 1 or not hasattr(os, "fork") or len(jobs) < 2:
+        for job in jobs:
+            job()
+        return
+    children = []
+    for w in range(1, min(workers, len(jobs))):
+        pid = os.fork()
+        if pid == 0:  # child: its share of the jobs, then leave without cleanup handlers
+            code = 0
+            try:
+                for job in jobs[w::workers]:
+                    job()
+            except BaseException:  # noqa: BLE001 - any failure is reported by the exit code
+                traceback.print_exc()
+                code = 1
+            os._exit(code)
+        children.append(pid)
+    try:
+        for job in jobs[0::workers]:
+            job()
+    finally:
+        failed = [pid for pid in children
+                  if os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1]) != 0]
+    if failed:
+        raise RuntimeError(f"figure worker process(es) {failed} failed (traceback above)")
+
+
 def make_figures(runs: Mapping[str, Mapping[str, np.ndarray]], out_dir: Path, U_d: float,
-                 *, t_zoom: float | None = 60.0) -> list[Path]:
+                 *, t_zoom: float | None = 60.0, workers: int | None = None) -> list[Path]:
     """Write Figs 5-10 for the runs (label -> trajectory) into out_dir; return the PNG paths.
 
     ``t_zoom``: start of the right-hand zoom column of the time plots (None: no zoom).
+    ``workers``: processes rendering the figures (default: up to 2, one per core).
     """
+    workers = min(2, os.cpu_count() or 1) if workers is None else workers
     if not runs:
         raise ValueError("no runs to plot")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     ordered = _ordered(runs)
     f5, f6, f7, f8, f9, f10 = (out_dir / name for name in FILES)
-    with rc_context(RC):
-        paths = [_path_figure(ordered, f5)]
-        paths.append(_time_figure(ordered, [
+    jobs: list[Callable[[], Path]] = [  # one per figure, independent
+        lambda: _path_figure(ordered, f5),
+        lambda: _time_figure(ordered, [
             ("$s_e$ [m]", lambda tr: np.hypot(tr["x_e"], tr["z_e"])),
             ("$\\nu_e$ [rad]", _col("nu_e")),
             ("$U_e = U - U_d$ [m/s]", lambda tr: np.asarray(tr["U"], dtype=float) - U_d),
-        ], "Fig 6 — Path-following errors", f6, t_zoom))
-        paths.append(_time_figure(ordered, [
+        ], "Fig 6 — Path-following errors", f6, t_zoom),
+        lambda: _time_figure(ordered, [
             ("surge $u$ [m/s]", _col("u")),
             ("heave $w$ [m/s]", _col("w")),
             ("pitch rate $q$ [rad/s]", _col("q")),
-        ], "Fig 7 — Linear and angular speeds", f7, t_zoom))
-        paths.append(_time_figure(ordered, [
+        ], "Fig 7 — Linear and angular speeds", f7, t_zoom),
+        lambda: _time_figure(ordered, [
             ("$\\alpha$ [rad]", _col("alpha")),
             ("$\\dot\\alpha$ [rad/s]", _col("alpha_dot")),
-        ], "Fig 8 — Angle of attack and its derivative", f8, t_zoom))
-        paths.append(_time_figure(ordered, [
+        ], "Fig 8 — Angle of attack and its derivative", f8, t_zoom),
+        lambda: _time_figure(ordered, [
             ("$\\tau_u$ [N]", _col("tau_u")),
             ("$\\tau_q$ [N m]", _col("tau_q")),
         ], "Fig 9 — Control inputs (shaded: saturation active)", f9, t_zoom,
-            shade=("sat_u", "sat_q")))
-        paths.append(_time_figure(ordered, [
+            shade=("sat_u", "sat_q")),
+        lambda: _time_figure(ordered, [
             ("$\\kappa_u$ [m/s$^2$]", _col("kappa_u")),
             ("$\\kappa_q$ [rad/s$^2$]", _col("kappa_q")),
         ], "Switching gains $\\kappa_u$, $\\kappa_q$ (fixed for SMC, fuzzy-tuned for FSMC)",
-            f10, None))
-    return paths
+            f10, None),
+    ]
+    with rc_context(RC):
+        run_jobs(jobs, workers)
+    return [f5, f6, f7, f8, f9, f10]
