@@ -71,7 +71,7 @@ def fmt(v: float | int | None, digits: int = 3) -> str:
         return f"{v:,.0f}".replace(",", " ")
     if a >= 100:
         return f"{v:.0f}"
-    return f"{v:.{digits}g}"
+    return f"{v:#.{digits}g}".rstrip(".")  # '#': 1.996 -> '2.00', not '2'
 
 
 # ------------------------------------------------------------------ figures
