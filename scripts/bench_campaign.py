@@ -35,20 +35,10 @@ from auv_campaign.runner import auto_chunk_size, execute, plan_chunks  # noqa: E
 from auv_campaign.sampling import load_campaign  # noqa: E402
 from auv_evaluation.closed_loop import run_closed_loop  # noqa: E402
 
-from bench.common import write_section  # noqa: E402
+from bench.common import cpu_model, write_section  # noqa: E402
 
 EXAMPLE = ROOT / "examples" / "robustness.yaml"
 HEADING = "## Campaign engine (issue 7)"
-
-
-def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def scalar_us(campaign, trials, law: str) -> list[float]:
@@ -116,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     lines = [
         HEADING, "",
-        f"Measured {dt.date.today().isoformat()} on {os.cpu_count()}-core {cpu_name()}, "
+        f"Measured {dt.date.today().isoformat()} on {os.cpu_count()}-core {cpu_model()}, "
         f"Python {platform.python_version()}, numpy {__import__('numpy').__version__} "
         f"(1-min load average at the end {load:.1f}: other jobs shared the machine), with",
         "", "```bash", ".venv/bin/python scripts/bench_campaign.py"

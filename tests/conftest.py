@@ -22,3 +22,16 @@ def _paper_cfg_master(config_path: Path) -> dict:
 def paper_cfg(_paper_cfg_master: dict) -> dict:
     """A fresh copy of the validated paper config (tests may modify it)."""
     return dict(_paper_cfg_master)
+
+
+@pytest.fixture()
+def runner(tmp_path: Path):
+    """A DdsRunner on its own ROS_DOMAIN_ID; everything it started is stopped afterwards."""
+    from dds_helpers import DdsRunner
+
+    r = DdsRunner(tmp_path / "dds")
+    try:
+        yield r
+    finally:
+        left = r.close()
+    assert not left, f"teardown had to kill leftovers: {left}"

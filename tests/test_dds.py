@@ -80,16 +80,6 @@ def _alive(p: psutil.Process) -> bool:
 # ------------------------------------------------------------------ fixtures
 
 
-@pytest.fixture()
-def runner(tmp_path):
-    r = DdsRunner(tmp_path / "dds")
-    try:
-        yield r
-    finally:
-        left = r.close()
-    assert not left, f"teardown had to kill leftovers: {left}"
-
-
 class LockstepBags:
     """Lockstep DDS runs with the recorder, made once per (law, duration, label)."""
 

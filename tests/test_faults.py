@@ -21,16 +21,6 @@ from dds_helpers import PYTHON, RUN_NODES, VENV_BIN, DdsRunner
 FAST = {"sim.wrench_timeout": 0.5}
 
 
-@pytest.fixture()
-def runner(tmp_path):
-    r = DdsRunner(tmp_path / "dds")
-    try:
-        yield r
-    finally:
-        left = r.close()
-    assert not left, f"teardown had to kill leftovers: {left}"
-
-
 def _evaluate(bag: Path, out: Path, *extra: str) -> dict:
     r = subprocess.run([str(VENV_BIN / "auv-evaluate"), str(bag), "--out", str(out),
                         "--no-figures", *extra], capture_output=True, text=True, timeout=60)

@@ -37,8 +37,14 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
-import yaml
-from auv_common.config import SCHEMA, ConfigError, default_config_path, load_params_file, validate
+from auv_common.config import (
+    SCHEMA,
+    ConfigError,
+    default_config_path,
+    load_params_file,
+    read_yaml_mapping,
+    validate,
+)
 
 from auv_campaign.batch import COMMON, LAW_CODES
 
@@ -250,14 +256,7 @@ def load_campaign(path: str | Path, *, trials: int | None = None, seed: int | No
                   t_ss: float | None = None) -> Campaign:
     """Parse and check a campaign file; keyword arguments override the file's values."""
     path = Path(path)
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise CampaignError(f"campaign file '{path}': {exc.strerror}") from None
-    except yaml.YAMLError as exc:
-        raise CampaignError(f"campaign file '{path}': not valid YAML ({exc})") from None
-    if not isinstance(doc, dict):
-        raise CampaignError(f"campaign file '{path}': expected a mapping")
+    doc = read_yaml_mapping(path, "campaign file", error=CampaignError)
     unknown = sorted(set(doc) - KEYS)
     if unknown:
         raise CampaignError(f"campaign file '{path}': unknown key '{unknown[0]}' "

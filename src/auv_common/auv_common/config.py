@@ -201,20 +201,27 @@ def validate(values: Mapping[str, Any], names: Iterable[str] | None = None) -> d
     return out
 
 
+def read_yaml_mapping(path: Path, what: str, expected: str = "a mapping",
+                      error: type[ConfigError] = ConfigError) -> dict[str, Any]:
+    """The YAML mapping in ``path``; ``error`` naming the file when unreadable or not one."""
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise error(f"{what} '{path}': {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise error(f"{what} '{path}': not valid YAML ({exc})") from None
+    if not isinstance(doc, dict):
+        raise error(f"{what} '{path}': expected {expected}")
+    return doc
+
+
 def read_params_file(path: str | Path, node_name: str | None = None) -> dict[str, Any]:
     """Flattened parameters of a ROS 2 params file: ``/**`` then the node's own section.
 
     With ``node_name=None`` every section is merged in file order.
     """
     path = Path(path)
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise ConfigError(f"config file '{path}': {exc.strerror}") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"config file '{path}': not valid YAML ({exc})") from None
-    if not isinstance(doc, dict):
-        raise ConfigError(f"config file '{path}': expected a ROS 2 params file mapping")
+    doc = read_yaml_mapping(path, "config file", "a ROS 2 params file mapping")
     merged: dict[str, Any] = {}
     for section, body in doc.items():
         if node_name is not None and section not in ("/**", node_name, f"/{node_name}"):
