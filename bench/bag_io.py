@@ -96,7 +96,7 @@ def _main(argv: list[str]) -> int:
 
     rclpy.init(args=["flood"])
     node = Node("bench_flood")
-    pub = node.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE, ros_io.QOS_RELIABLE)
+    pub = node.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE, ros_io.QOS_PUBLISH)
     deadline = time.monotonic() + 30.0
     while pub.get_subscription_count() < 1:
         if time.monotonic() > deadline:

@@ -117,10 +117,11 @@ def _main(argv: list[str]) -> int:
 
     from auv_common import ros_io
 
-    qos = ros_io.QOS_RELIABLE
+    pub_qos, qos = ros_io.QOS_PUBLISH, ros_io.QOS_RELIABLE  # as the nodes: publish / subscribe
     if args.depth is not None:
-        qos = QoSProfile(history=qos.history, depth=args.depth, reliability=qos.reliability,
-                         durability=qos.durability)
+        pub_qos, qos = (QoSProfile(history=q.history, depth=args.depth,
+                                   reliability=q.reliability, durability=q.durability)
+                        for q in (pub_qos, qos))
     rclpy.init(args=["ring"])
     overrides = [Parameter("use_sim_time", value=not args.no_sim_time)]
     node = Node(f"ring_{args.role}", parameter_overrides=overrides)
@@ -129,8 +130,8 @@ def _main(argv: list[str]) -> int:
                        ros_io.TOPIC_FRENET_ERROR, ros_io.TOPIC_VIRTUAL_TARGET)
 
     if args.role == "sim":
-        pub_clock = node.create_publisher(ros_io.Clock, ros_io.TOPIC_CLOCK, qos)
-        pub_state = node.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE, qos)
+        pub_clock = node.create_publisher(ros_io.Clock, ros_io.TOPIC_CLOCK, pub_qos)
+        pub_state = node.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE, pub_qos)
         clock_msg = ros_io.clock_msg(0)
         state_msg = ros_io.state_msg(0, (2.0, 11.0, 0.0, 1.5, 0.0, 0.0))
         total = args.warmup + args.steps
@@ -190,7 +191,7 @@ def _main(argv: list[str]) -> int:
         # start-up / stall watchdog at 20 Hz on the steady clock (sim_node's runs at 50 Hz)
         timer = node.create_timer(0.05, on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
     elif args.role == "guidance":
-        pubs = [(node.create_publisher(ros_io.SUITE_TOPICS[t], t, qos),
+        pubs = [(node.create_publisher(ros_io.SUITE_TOPICS[t], t, pub_qos),
                  ros_io.SUITE_TOPICS[t]) for t in guidance_topics]
         frames = {ros_io.TOPIC_VIRTUAL_TARGET: ros_io.FRAME_WORLD,
                   ros_io.TOPIC_LOS: ros_io.FRAME_FRENET,
@@ -218,8 +219,8 @@ def _main(argv: list[str]) -> int:
 
         node.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, on_state, qos)
     else:
-        pub_wrench = node.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, qos)
-        pub_gains = node.create_publisher(ros_io.Vector3Stamped, ros_io.TOPIC_GAINS, qos)
+        pub_wrench = node.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, pub_qos)
+        pub_gains = node.create_publisher(ros_io.Vector3Stamped, ros_io.TOPIC_GAINS, pub_qos)
         wrench = ros_io.wrench_msg(0, 0.0, 0.0)
         gains = ros_io.gains_msg(0, 0.0, 0.0, False, False)
         pending: dict[int, int] = {}

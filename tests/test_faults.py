@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from auv_evaluation.bag import read_bag, trajectory
-from dds_helpers import PYTHON, RUN_NODES, VENV_BIN, DdsRunner
+from dds_helpers import PYTHON, RUN_NODES, VENV_BIN, DdsRunner, missing_steps
 
 FAST = {"sim.wrench_timeout": 0.5}
 
@@ -78,8 +78,8 @@ import rclpy
 from auv_common import ros_io
 rclpy.init()
 node = rclpy.create_node('injector')
-pub_s = node.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE, ros_io.QOS_RELIABLE)
-pub_w = node.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, ros_io.QOS_RELIABLE)
+pub_s = node.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE, ros_io.QOS_PUBLISH)
+pub_w = node.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, ros_io.QOS_PUBLISH)
 sent = [0]
 def on_clock(msg):
     t_ns = ros_io.stamp_ns(msg.clock)
@@ -213,10 +213,22 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     runner.stop([gui, ctl, restarted])
     m = _evaluate(bag, tmp_path / "eval")
     assert m["t_end"] == pytest.approx(20.0)
-    assert m["gaps"] == [], "lockstep must not skip steps"
     assert m["stalls"], "the evaluator did not report the outage"
     t_stall, wall = m["stalls"][0]
     assert 7.5 < t_stall < 12.0 and wall > 1.0, m["stalls"]
+    # lockstep skips no step: every state is in the bag. What SIGKILL can cost is the
+    # message the victim had sent to the sim but not yet to the recorder when it died:
+    # at most that one step, of the victim's own topics, and the evaluator reports it.
+    contents = read_bag(bag)
+    n = int(round(20.0 / 0.01)) + 1
+    assert missing_steps(contents, n, ["/auv/state"]) == {}, "lockstep skipped a step"
+    own = (["/cmd/wrench", "/controller/gains"] if victim == "fsmc_controller_node" else
+           ["/guidance/los", "/guidance/reference", "/guidance/feedforward",
+            "/guidance/frenet_error", "/guidance/virtual_target"])
+    lost = missing_steps(contents, n, set(contents.rows) - set(own))
+    assert lost == {}, f"messages of nodes that were not killed are missing: {lost}"
+    for a, b in m["gaps"]:
+        assert b - a == pytest.approx(0.02) and abs(a + 0.01 - t_stall) < 0.015, m["gaps"]
     # the resumed run follows the undisturbed in-process run of the same config
     from auv_common.config import default_config_path, load_params_file
     from auv_evaluation.closed_loop import run_closed_loop

@@ -77,7 +77,7 @@ class RecorderNode(SuiteNode):
         for topic, msg_type in ros_io.SUITE_TOPICS.items():
             self.create_subscription(msg_type, topic,
                                      lambda data, topic=topic: self.on_raw(topic, data),
-                                     ros_io.qos_for(topic), raw=True)
+                                     ros_io.qos_for(topic, "record"), raw=True)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(flush_period, self.on_flush, clock=steady)
         self.get_logger().info(f"recording {len(ros_io.SUITE_TOPICS)} topics to {out}")

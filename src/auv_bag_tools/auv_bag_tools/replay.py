@@ -38,7 +38,8 @@ class ReplayNode(SuiteNode):
             self.reader.close()
             raise ConfigError(f"--topics: topic {unknown[0]} is not a suite topic "
                               f"recorded in {bag}")
-        self.pubs = {t: self.create_publisher(ros_io.SUITE_TOPICS[t], t, ros_io.qos_for(t))
+        self.pubs = {t: self.create_publisher(ros_io.SUITE_TOPICS[t], t,
+                                              ros_io.qos_for(t, "publish"))
                      for t in wanted}
         conns = [c for c in self.reader.connections if c.topic in self.pubs]
         self.messages = self.reader.messages(connections=conns)

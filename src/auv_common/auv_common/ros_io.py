@@ -71,9 +71,17 @@ SUITE_TOPICS: dict[str, type] = {
 
 # Lockstep needs every message: reliable, and deep enough (writer and reader history) that
 # a slow reader (the recorder during a chunk flush) catches up instead of losing samples.
+# Publishers keep their last 1000 samples for late joiners (TRANSIENT_LOCAL): the recorder
+# subscribes the same way, so a node that restarts mid-run loses nothing to it while the
+# two discover each other. The nodes' own subscriptions are VOLATILE: they act on new data
+# only (a VOLATILE reader matches a TRANSIENT_LOCAL writer).
 QOS_RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                           reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
+                          durability=DurabilityPolicy.VOLATILE)  # node subscriptions
+QOS_PUBLISH = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)  # every data publisher
+QOS_RECORD = QOS_PUBLISH  # the recorder's subscriptions: history from late-matched writers
 # Status is latched so late joiners (scripts, recorder) still see the last word.
 QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                          reliability=ReliabilityPolicy.RELIABLE,
@@ -83,8 +91,11 @@ STATUS_RUNNING = "running"
 STATUS_DONE = "done"
 
 
-def qos_for(topic: str) -> QoSProfile:
-    return QOS_LATCHED if topic == TOPIC_STATUS else QOS_RELIABLE
+def qos_for(topic: str, role: str) -> QoSProfile:
+    """QoS of a suite topic for ``role`` 'publish', 'record' or 'subscribe'."""
+    if topic == TOPIC_STATUS:
+        return QOS_LATCHED
+    return {"publish": QOS_PUBLISH, "record": QOS_RECORD, "subscribe": QOS_RELIABLE}[role]
 
 
 def time_msg(t_ns: int) -> Time:

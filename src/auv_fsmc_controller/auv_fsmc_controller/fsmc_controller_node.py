@@ -29,10 +29,10 @@ class FsmcControllerNode(SuiteNode):
         cfg = declare_and_validate(self, PARAMS)
         self.controller = controller_from_config(cfg)
         self.pub_wrench = self.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH,
-                                                ros_io.QOS_RELIABLE)
+                                                ros_io.QOS_PUBLISH)
         self.pub_gains = self.create_publisher(ros_io.Vector3Stamped, ros_io.TOPIC_GAINS,
-                                               ros_io.QOS_RELIABLE)
-        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_RELIABLE)
+                                               ros_io.QOS_PUBLISH)
+        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_PUBLISH)
         self.pending: dict[int, dict[str, object]] = {}
         self.last_t_ns = -1
         self.last_wrench: ros_io.WrenchStamped | None = None

@@ -26,11 +26,11 @@ class LosGuidanceNode(SuiteNode):
         self.guidance = guidance_from_config(cfg)
         self.U_d = cfg["guidance.U_d"]
         self.pubs = {topic: self.create_publisher(ros_io.SUITE_TOPICS[topic], topic,
-                                                  ros_io.QOS_RELIABLE)
+                                                  ros_io.QOS_PUBLISH)
                      for topic in (ros_io.TOPIC_LOS, ros_io.TOPIC_REFERENCE,
                                    ros_io.TOPIC_FEEDFORWARD, ros_io.TOPIC_FRENET_ERROR,
                                    ros_io.TOPIC_VIRTUAL_TARGET)}
-        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_RELIABLE)
+        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_PUBLISH)
         self.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, self.on_state,
                                  ros_io.QOS_RELIABLE)
         self.out = ros_io.new_guidance_msgs()  # filled in place each step

@@ -37,13 +37,13 @@ class SimNode(SuiteNode):
         self.max_depth = cfg["sim.max_depth"]
         self.max_pitch = cfg["sim.max_pitch"]
         self.pub_clock = self.create_publisher(ros_io.Clock, ros_io.TOPIC_CLOCK,
-                                               ros_io.QOS_RELIABLE)
+                                               ros_io.QOS_PUBLISH)
         self.clock_out = ros_io.clock_msg(0)  # filled in place each step
         self.state_out = ros_io.state_msg(0, (0.0,) * 6)
         self.pub_state = self.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE,
-                                               ros_io.QOS_RELIABLE)
+                                               ros_io.QOS_PUBLISH)
         self.pub_status = self.create_publisher(String, ros_io.TOPIC_STATUS, ros_io.QOS_LATCHED)
-        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_RELIABLE)
+        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_PUBLISH)
         self.create_subscription(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, self.on_wrench,
                                  ros_io.QOS_RELIABLE)
         self.k = 0
