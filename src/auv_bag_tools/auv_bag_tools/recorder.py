@@ -84,6 +84,7 @@ class RecorderNode(SuiteNode):
 
     def on_raw(self, topic: str, data: bytes) -> None:
         self.bag.write(topic, time.time_ns(), data)
+        self.last_activity = time.monotonic()
         if topic == ros_io.TOPIC_STATUS and self.done_at is None:
             if deserialize_message(data, ros_io.String).data != ros_io.STATUS_RUNNING:
                 self.done_at = time.monotonic()
@@ -112,4 +113,4 @@ def main(args: list[str] | None = None) -> int:
               file=sys.stderr)
         return 2
     opts.out.parent.mkdir(parents=True, exist_ok=True)
-    return run_node(lambda: RecorderNode(opts.out, opts.flush, opts.grace), argv)
+    return run_node(lambda: RecorderNode(opts.out, opts.flush, opts.grace), argv, drain=1.0)

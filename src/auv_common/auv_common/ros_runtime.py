@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import time
 from typing import Any, Callable, Iterable
 
 import rclpy
@@ -47,6 +49,7 @@ class SuiteNode(Node):
         super().__init__(name)
         self.finished = False
         self.exit_code = 0
+        self.last_activity = time.monotonic()  # nodes that drain on exit update it
 
     def finish(self, code: int = 0) -> None:
         self.finished = True
@@ -69,9 +72,32 @@ def make_executor(kind: str) -> Any:
     raise ConfigError(f"{EXECUTOR_ENV}={kind!r}: expected 'single' or 'events'")
 
 
-def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None) -> int:
-    """Init rclpy, build the node, spin until it finishes or a signal arrives; exit code."""
-    rclpy.init(args=args if args is not None else sys.argv)
+def _stop_on_signals() -> list[bool]:
+    """SIGINT / SIGTERM set the returned flag instead of shutting rclpy down at once."""
+    stop = [False]
+
+    def handler(signum: int, frame: object) -> None:
+        stop[0] = True
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, handler)
+    return stop
+
+
+def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
+             drain: float = 0.0) -> int:
+    """Init rclpy, build the node, spin until it finishes or a signal arrives; exit code.
+
+    ``drain`` > 0 (the recorder): on SIGINT / SIGTERM keep taking messages until none came
+    for 0.1 s, for at most ``drain`` s, so what was in flight when the signal came is kept.
+    """
+    args = args if args is not None else sys.argv
+    stop = [False]
+    if drain > 0.0:
+        rclpy.init(args=args, signal_handler_options=rclpy.SignalHandlerOptions.NO)
+        stop = _stop_on_signals()
+    else:
+        rclpy.init(args=args)
     node = None
     try:
         executor = make_executor(os.environ.get(EXECUTOR_ENV, DEFAULT_EXECUTOR))
@@ -83,13 +109,19 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None) ->
         return 2
     executor.add_node(node)
     try:
-        while rclpy.ok() and not node.finished:
+        while rclpy.ok() and not node.finished and not stop[0]:
             executor.spin_once(timeout_sec=0.1)
+        if stop[0]:
+            deadline = time.monotonic() + drain
+            while (rclpy.ok() and time.monotonic() < deadline
+                   and time.monotonic() - node.last_activity < 0.1):
+                executor.spin_once(timeout_sec=0.02)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except _rclpy.RCLError:
-        # a signal shut the context down while a callback published or the executor built
-        # its wait set ("context is invalid"): that is a normal stop, not a crash
+    except Exception:
+        # a signal shut the context down while a callback published ("context is invalid",
+        # RCLError) or while the EventsExecutor dispatched one (RuntimeError from pybind11):
+        # that is a normal stop, not a crash; anything raised while the context is up is one
         if node.context.ok():
             raise
     finally:
