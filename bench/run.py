@@ -82,24 +82,30 @@ def _ok(quick: bool, cond: bool) -> bool | None:
 
 def bench_step_cost(res: Results, z: Sizes, quick: bool) -> None:
     log(f"\n== {S1}")
-    peer = step_cost.euler_peer_step(z.peer_steps, z.step_repeats)
-    floor = step_cost.euler_peer_step(z.peer_steps, z.step_repeats, style="float")
+    # interleaved, one repeat of each at a time, so that drift of this VM hits all alike
+    peer, floor, loops = [], [], {"fsmc": {"cpu_us": []}, "smc": {"cpu_us": []}}
+    step_cost.euler_peer_step(z.peer_steps, 1)  # warm-up runs, discarded
+    for law in loops:
+        step_cost.closed_loop_step(law, min(z.step_duration, 10.0), 1)
+    for _ in range(z.step_repeats):
+        peer += step_cost.euler_peer_step(z.peer_steps, 1)
+        floor += step_cost.euler_peer_step(z.peer_steps, 1, style="float")
+        for law, out in loops.items():
+            out["cpu_us"] += step_cost.closed_loop_step(law, z.step_duration, 1)["cpu_us"]
     res.add(S1, "baseline: forward-Euler vertical-plane peer (numpy style)", median(peer),
             "µs/step", noise=spread(peer))
     res.add(S1, "  the same peer in plain floats (Python floor of a step)", median(floor),
             "µs/step", noise=spread(floor))
-    loops = {}
     for law in ("fsmc", "smc"):
-        loops[law] = step_cost.closed_loop_step(law, z.step_duration, z.step_repeats)
         cpu = loops[law]["cpu_us"]
         target = "<= 12 µs" if law == "fsmc" else ""
         res.add(S1, f"closed-loop step, {law} (RK4 + guidance + controller + log row)",
                 median(cpu), "µs/step", target=target,
                 ok=_ok(quick, median(cpu) <= 12.0) if law == "fsmc" else None,
                 noise=spread(cpu))
-    res.add(S1, "ratio fsmc closed-loop step / numpy-style Euler peer",
-            median(loops["fsmc"]["cpu_us"]) / median(peer), "x", target="about 1 (RK4 + more)",
-            noise="")
+    pairs = [a / b for a, b in zip(loops["fsmc"]["cpu_us"], peer)]
+    res.add(S1, "ratio fsmc closed-loop step / numpy-style Euler peer (per interleaved pair)",
+            median(pairs), "x", target="about 1 (RK4 + more)", noise=spread(pairs))
     parts = step_cost.parts(z.parts_number, z.parts_repeats)
     over = median(parts.pop("call_overhead_us"))
     labels = {"rhs_hot_us": "plant right-hand side eq. (1)+(3), hot closure",
