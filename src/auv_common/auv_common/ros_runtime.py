@@ -57,7 +57,7 @@ class SuiteNode(Node):
 
 
 EXECUTOR_ENV = "AUV_EXECUTOR"
-DEFAULT_EXECUTOR = "events"  # docs/benchmarks.md: 1.7x the lockstep rate of "single"
+DEFAULT_EXECUTOR = "events"  # docs/benchmarks.md: 1.4-2.0x the lockstep rate of "single"
 
 
 def make_executor(kind: str) -> Any:

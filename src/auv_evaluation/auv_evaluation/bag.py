@@ -101,9 +101,9 @@ def decode_block(topic: str, raws: list[bytes]) -> tuple[np.ndarray, np.ndarray]
     a = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), size)
     if not ((a[:, :4] == a[0, :4]).all() and (a[:, 12:pos] == a[0, 12:pos]).all()):
         return None  # other frame ids somewhere: lengths agree by chance
-    head = a[:, 4:12].copy().view("<u4")
-    stamps = head[:, 0].astype(np.int64).view(np.int64)
-    stamps = np.where(stamps >= 2**31, stamps - 2**32, stamps) * 1_000_000_000 + head[:, 1]
+    sec = a[:, 4:8].copy().view("<i4")[:, 0].astype(np.int64)
+    nanosec = a[:, 8:12].copy().view("<u4")[:, 0]
+    stamps = sec * 1_000_000_000 + nanosec
     cols = np.stack([a[:, pos + 8 * i:pos + 8 * i + 8].copy().view("<f8")[:, 0]
                      for i in wanted], axis=1)
     if topic == TOPIC_STATE:  # pitch-only quaternion -> theta, as _state_row computes it
@@ -154,7 +154,7 @@ class BagContents:
         self._raw.clear()
 
     def add(self, topic: str, receive_ns: int, msg) -> None:
-        self.counts[topic] = self.counts.get(topic, 0) + 1
+        self.count(topic)
         if topic == TOPIC_STATUS:
             self.status.append(msg.data)
         elif topic == TOPIC_EVENTS:
@@ -172,10 +172,9 @@ def _reason(exc: Exception) -> str:
 
 def _read_indexed(path: Path, out: BagContents) -> None:
     with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
-        types = {}
+        types = {conn.topic: conn.msgtype for conn in reader.connections}
         for conn, receive_ns, raw in reader.messages():
             topic = conn.topic
-            types[topic] = conn.msgtype
             if topic == TOPIC_CLOCK:
                 out.count(topic)  # /clock repeats the state stamps: counted, not decoded
             elif not out.add_raw(topic, receive_ns, raw):
