@@ -219,7 +219,7 @@ def test_schema_holds_no_scenario_numbers_only_ranges():
     """Every parameter has a description and a sensible range description."""
     for name, spec in SCHEMA.items():
         assert spec.name == name and spec.description
-        assert spec.kind in (float, int, str, bool)
+        assert spec.kind in (float, int, str, bool, list)
         if spec.kind is str:
             assert spec.choices
         else:

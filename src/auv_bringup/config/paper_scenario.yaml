@@ -62,10 +62,14 @@
       w: 0.0
       q: 0.0
     path:
-      type: tanh             # tanh (eq. 30) | line | sine
+      type: tanh             # tanh (eq. 30) | line | sine | waypoints (examples/missions/)
       tanh: {z0: 10.0, a: 0.25, s_c: 75.0, width: 15.0}
       line: {x0: 0.0, z0: 10.0, gamma: -0.05}
       sine: {z0: 10.0, amplitude: 2.0, wavelength: 80.0, phase: 0.0}
+      waypoints:             # legs joined by arcs of radius [m]; the run ends at the last
+        x: [0.0, 50.0, 100.0, 150.0]
+        z: [10.0, 10.0, 12.5, 12.5]
+        radius: 30.0
     guidance:
       k1: 1.0
       k2: 6.0

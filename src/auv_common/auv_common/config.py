@@ -24,12 +24,13 @@ class ConfigError(ValueError):
 @dataclass(frozen=True)
 class ParamSpec:
     name: str
-    kind: type  # float, int, str or bool
+    kind: type  # float, int, str, bool, or list (an array of floats, each in the range)
     description: str
     lo: float = -math.inf
     hi: float = math.inf
     lo_open: bool = False  # True: value must be > lo
     choices: tuple[str, ...] = ()
+    item: str = "element"  # list: what one entry is, for error messages
 
     def range_text(self) -> str:
         if self.choices:
@@ -48,12 +49,21 @@ class ParamSpec:
             if not isinstance(value, bool):
                 raise ConfigError(f"{where}: must be true or false")
             return value
+        if self.kind is list:
+            if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+                raise ConfigError(f"{where}: must be an array of numbers in {self.range_text()}")
+            return [self._number(f"parameter '{self.name}' {self.item} {i} = {v!r}", v)
+                    for i, v in enumerate(value)]
+        return self._number(where, value)
+
+    def _number(self, where: str, value: Any) -> Any:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"{where}: must be a number in {self.range_text()}")
         if self.kind is int and not float(value).is_integer():
             raise ConfigError(f"{where}: must be an integer in {self.range_text()}")
-        v = self.kind(value)
-        if not math.isfinite(v) and not (v == math.inf and self.hi == math.inf):
+        v = float(value) if self.kind is list else self.kind(value)
+        if not math.isfinite(v) and not (v == math.inf and self.hi == math.inf
+                                         and self.kind is not list):
             raise ConfigError(f"{where}: must be finite, in {self.range_text()}")
         if v < self.lo or v > self.hi or (self.lo_open and v <= self.lo):
             raise ConfigError(f"{where}: out of range, allowed {self.range_text()}")
@@ -119,7 +129,7 @@ def _build_schema() -> dict[str, ParamSpec]:
         ParamSpec("initial.u", float, "initial surge speed [m/s]", lo=0.0, lo_open=True),
         ParamSpec("initial.w", float, "initial heave speed [m/s]"),
         ParamSpec("initial.q", float, "initial pitch rate [rad/s]"),
-        ParamSpec("path.type", str, "path shape", choices=("tanh", "line", "sine")),
+        ParamSpec("path.type", str, "path shape", choices=("tanh", "line", "sine", "waypoints")),
         ParamSpec("path.tanh.z0", float, "tanh path: mean depth z0 [m]"),
         ParamSpec("path.tanh.a", float, "tanh path: relative depth step a"),
         ParamSpec("path.tanh.s_c", float, "tanh path: centre of the step [m]"),
@@ -132,6 +142,12 @@ def _build_schema() -> dict[str, ParamSpec]:
         ParamSpec("path.sine.amplitude", float, "sine path: amplitude [m]", lo=0.0),
         ParamSpec("path.sine.wavelength", float, "sine path: wavelength [m]", **gain),
         ParamSpec("path.sine.phase", float, "sine path: phase [rad]"),
+        ParamSpec("path.waypoints.x", list, "waypoint path: x of each waypoint [m]",
+                  item="waypoint"),
+        ParamSpec("path.waypoints.z", list, "waypoint path: depth of each waypoint [m]",
+                  lo=0.0, item="waypoint"),
+        ParamSpec("path.waypoints.radius", float,
+                  "waypoint path: radius of the arcs joining the legs [m]", **gain),
         ParamSpec("guidance.k1", float, "along-track gain k1 of eq. (14) [1/s]", **gain),
         ParamSpec("guidance.k2", float, "elevation gain k2 of eq. (14) [1/s]", **gain),
         ParamSpec("guidance.delta_z", float, "LOS look-ahead delta_z of eq. (11) [m]", **gain),

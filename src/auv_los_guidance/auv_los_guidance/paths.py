@@ -9,9 +9,12 @@ hold as eq. (10) requires.
 
 from __future__ import annotations
 
+import bisect
 import math
-from dataclasses import dataclass
-from typing import Mapping, NamedTuple, Protocol
+from dataclasses import dataclass, field
+from typing import Mapping, NamedTuple, Protocol, Sequence
+
+from auv_common.config import ConfigError
 
 
 class PathPoint(NamedTuple):
@@ -82,13 +85,144 @@ class SineDepthPath:
         return _point(s, self.z0 + self.amplitude * math.sin(arg), 1.0, dz, 0.0, ddz)
 
 
+def sinc(a: float) -> float:
+    """sin(a) / a, with its series near 0."""
+    return 1.0 - a * a / 6.0 if abs(a) < 1e-4 else math.sin(a) / a
+
+
+class Segment(NamedTuple):
+    """A straight leg (kappa = 0) or circular arc of a waypoint path, |r'| = 1."""
+
+    s0: float  # arc length at its start [m]
+    x0: float  # m
+    z0: float  # m
+    nu0: float  # rad, tangent angle at its start
+    kappa: float  # 1/m, 0 on legs, +-1/R on arcs
+
+
+def segment_point(seg: Segment, s: float) -> PathPoint:
+    """Point at arc length s of a constant-curvature segment (extends it beyond its ends).
+
+    nu(s) = nu0 + kappa sigma with sigma = s - s0; integrating (cos nu, -sin nu) gives
+    x = x0 + sigma cos(nu0 + kappa sigma / 2) sinc(kappa sigma / 2), z likewise with -sin:
+    exact on arcs, and the line itself at kappa = 0.
+    """
+    sigma = s - seg.s0
+    half = 0.5 * seg.kappa * sigma
+    mid, f = seg.nu0 + half, sigma * sinc(half)
+    return PathPoint(seg.x0 + f * math.cos(mid), seg.z0 - f * math.sin(mid),
+                     seg.nu0 + 2.0 * half, seg.kappa, 1.0)
+
+
+def _wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def waypoint_segments(xs: Sequence[float], zs: Sequence[float], radius: float
+                      ) -> tuple[Segment, ...]:
+    """Legs between the waypoints joined by arcs of ``radius`` tangent to both legs.
+
+    The arc at interior waypoint i turns by phi_i (the change of leg angle) and starts
+    T_i = R tan(|phi_i| / 2) before the waypoint; s is the arc length from waypoint 0.
+    Raises ConfigError naming the parameter and the waypoint when the list cannot be
+    joined so: fewer than 2 points, unequal lengths, coinciding neighbours, an arc that
+    does not fit its shorter leg (turn too sharp for the radius), or two arcs that
+    overlap on one leg (leg shorter than its arcs).
+    """
+    px, pz, pr = "path.waypoints.x", "path.waypoints.z", "path.waypoints.radius"
+    n = len(xs)
+    if n != len(zs):
+        raise ConfigError(f"parameters '{px}' and '{pz}' have unequal lengths {n} and "
+                          f"{len(zs)}: one (x, z) per waypoint")
+    if n < 2:
+        raise ConfigError(f"parameter '{px}' has {n} waypoint(s): a path needs at least 2")
+    if not radius > 0.0:
+        raise ConfigError(f"parameter '{pr}' = {radius!r}: must be > 0")
+    legs, nus = [], []
+    for i in range(n - 1):
+        dx, dz = xs[i + 1] - xs[i], zs[i + 1] - zs[i]
+        length = math.hypot(dx, dz)
+        if not length > 0.0:
+            raise ConfigError(f"parameters '{px}', '{pz}': waypoints {i} and {i + 1} are equal "
+                              f"({xs[i]:g}, {zs[i]:g}) m")
+        legs.append(length)
+        nus.append(math.atan2(-dz, dx))
+    phis = [0.0] + [_wrap(nus[i] - nus[i - 1]) for i in range(1, n - 1)] + [0.0]
+    tans = [radius * math.tan(0.5 * abs(p)) if abs(p) < math.pi else math.inf for p in phis]
+    for i in range(1, n - 1):
+        shorter = min(legs[i - 1], legs[i])
+        if tans[i] > shorter:
+            raise ConfigError(
+                f"parameter '{pr}' = {radius:g}: the turn of {math.degrees(abs(phis[i])):.1f} "
+                f"deg at waypoint {i} is too sharp for it (its arc starts {tans[i]:.3g} m "
+                f"before the waypoint, the shorter adjacent leg is {shorter:.3g} m)")
+    for i in range(n - 1):
+        if tans[i] + tans[i + 1] > legs[i] * (1.0 + 1e-12):
+            raise ConfigError(
+                f"parameter '{pr}' = {radius:g}: the leg from waypoint {i} to {i + 1} is "
+                f"{legs[i]:.3g} m, shorter than its arcs ({tans[i]:.3g} m + "
+                f"{tans[i + 1]:.3g} m)")
+    segs: list[Segment] = []
+    s = 0.0
+    for i in range(n - 1):
+        c, sn = math.cos(nus[i]), -math.sin(nus[i])  # unit leg direction (dx, dz)
+        if i > 0:  # the arc at waypoint i, from the end of leg i-1
+            x0, z0 = xs[i] - tans[i] * math.cos(nus[i - 1]), zs[i] + tans[i] * math.sin(nus[i - 1])
+            segs.append(Segment(s, x0, z0, nus[i - 1], math.copysign(1.0 / radius, phis[i])))
+            s += radius * abs(phis[i])
+        segs.append(Segment(s, xs[i] + tans[i] * c, zs[i] + tans[i] * sn, nus[i], 0.0))
+        s += legs[i] - tans[i] - tans[i + 1]
+    return tuple(segs) + (Segment(s, xs[-1], zs[-1], nus[-1], 0.0),)
+
+
+@dataclass(frozen=True)
+class WaypointPath:
+    """Waypoints (x, z) joined by straight legs and arcs of ``radius``: s = arc length.
+
+    nu_F is continuous, kappa is 0 on legs and +-1/radius on arcs, |r'| = 1. The mission
+    ends at the last waypoint, s = :attr:`length`; beyond the ends the first and last
+    legs are extended (defined, but a run stops at the end: :func:`path_end`).
+    """
+
+    x: tuple[float, ...]  # m
+    z: tuple[float, ...]  # m, depth
+    radius: float  # m, arc radius at every interior waypoint
+    segments: tuple[Segment, ...] = field(init=False, repr=False, compare=False)
+    starts: tuple[float, ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "x", tuple(float(v) for v in self.x))
+        object.__setattr__(self, "z", tuple(float(v) for v in self.z))
+        segs = waypoint_segments(self.x, self.z, float(self.radius))
+        object.__setattr__(self, "segments", segs)
+        object.__setattr__(self, "starts", tuple(seg.s0 for seg in segs))
+
+    @property
+    def length(self) -> float:
+        """Arc length from the first to the last waypoint [m]."""
+        return self.starts[-1]
+
+    def point(self, s: float) -> PathPoint:
+        i = bisect.bisect_right(self.starts, s) - 1
+        return segment_point(self.segments[min(max(i, 0), len(self.segments) - 2)], s)
+
+
+def path_end(path: Path) -> float:
+    """The s at which a mission on ``path`` is complete (inf: the path has no end)."""
+    return float(getattr(path, "length", math.inf))
+
+
 def nearest_s(path: Path, x: float, z: float, s_lo: float, s_hi: float,
               step: float = 0.25) -> float:
     """The path parameter in [s_lo, s_hi] whose point is nearest to (x, z).
 
     A grid search refined by golden-section search; used to resume the virtual
-    target after a guidance restart.
+    target after a guidance restart and to start :func:`track_nearest_s`. A path
+    with an end (waypoints) is searched up to its end only.
     """
+    s_hi = min(s_hi, path_end(path))
+    s_lo = min(s_lo, s_hi)
+
     def d2(s: float) -> float:
         p = path.point(s)
         return (p.x_F - x) ** 2 + (p.z_F - z) ** 2
@@ -107,17 +241,66 @@ def nearest_s(path: Path, x: float, z: float, s_lo: float, s_hi: float,
     return 0.5 * (a + b)
 
 
-PATH_TYPES = {"tanh": TanhDepthPath, "line": LinePath, "sine": SineDepthPath}
+def local_nearest_s(path: Path, x: float, z: float, s_guess: float, reach: float,
+                    tol: float = 1e-10) -> float:
+    """The nearest path point to (x, z) searched from ``s_guess``, within +-``reach`` of it.
+
+    Newton's method on d(s) = |P(s) - p|^2 / 2 with d'' ~ |r'|^2 (1 - kappa n.(p - P))
+    (the |r'|' term dropped), each step clipped to the window; Gauss-Newton where the
+    vehicle is beyond the centre of curvature. A path with an end is not searched past it.
+    """
+    lo, hi = s_guess - reach, min(s_guess + reach, path_end(path))
+    s = min(max(s_guess, lo), hi)
+    for _ in range(30):
+        p = path.point(s)
+        c, sn = math.cos(p.nu_F), math.sin(p.nu_F)
+        ex, ez = x - p.x_F, z - p.z_F
+        along = ex * c - ez * sn  # (p - P) . t, eq. (9)'s x_e
+        normal = -ex * sn - ez * c  # (p - P) . dt/dnu
+        curv = 1.0 - p.kappa * normal
+        step = along / (p.r_norm * (curv if curv > 0.1 else 1.0))
+        s_new = min(max(s + step, lo), hi)
+        if abs(s_new - s) <= tol * max(1.0, abs(s)):
+            return s_new
+        s = s_new
+    return s
 
 
-def make_path(path_type: str, params: Mapping[str, float]) -> Path:
-    """Build a path of ``path_type`` ('tanh', 'line', 'sine') from its parameters."""
+def track_nearest_s(path: Path, xs: Sequence[float], zs: Sequence[float], s_start: float,
+                    reach: float = 0.0) -> list[float]:
+    """Nearest path parameter of each sample, each search starting at the previous one's.
+
+    Follows the path along the track (it does not jump to another part of the path that
+    happens to pass close, as a global search per sample would). The window of each
+    search is the distance moved since the previous sample plus ``reach`` + 1 m.
+    """
+    out: list[float] = []
+    s, px, pz = s_start, None, None
+    for x, z in zip(xs, zs):
+        moved = 0.0 if px is None else math.hypot(x - px, z - pz)
+        s = local_nearest_s(path, x, z, s, moved + reach + 1.0)
+        out.append(s)
+        px, pz = x, z
+    return out
+
+
+PATH_TYPES = {"tanh": TanhDepthPath, "line": LinePath, "sine": SineDepthPath,
+              "waypoints": WaypointPath}
+
+
+def make_path(path_type: str, params: Mapping[str, object]) -> Path:
+    """Build a path of ``path_type`` ('tanh', 'line', 'sine', 'waypoints') from its parameters.
+
+    Raises ConfigError (a ValueError) naming the parameter for a waypoint list that
+    cannot be joined (see :func:`waypoint_segments`).
+    """
     try:
         cls = PATH_TYPES[path_type]
     except KeyError:
         raise ValueError(f"path.type: unknown path type {path_type!r}; "
                          f"allowed: {sorted(PATH_TYPES)}") from None
-    return cls(**{k: float(v) for k, v in params.items()})
+    return cls(**{k: (tuple(float(x) for x in v) if isinstance(v, (list, tuple)) else float(v))
+                  for k, v in params.items()})
 
 
 def path_from_config(cfg: Mapping[str, object]) -> Path:
