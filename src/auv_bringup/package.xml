@@ -7,8 +7,8 @@
   <maintainer email="maintainers@auv-fsmc.invalid">AUV FSMC maintainers</maintainer>
   <license>Apache-2.0</license>
 
-
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-ruff-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -15,6 +15,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    extras_require={'test': ['pytest', 'ruff']},
     maintainer='AUV FSMC maintainers',
     maintainer_email='maintainers@auv-fsmc.invalid',
     description='Scenario configuration (ROS 2 params files) for the AUV suite.',

@@ -7,13 +7,14 @@
   <maintainer email="maintainers@auv-fsmc.invalid">AUV FSMC maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- dask[distributed] (optional, for a Dask scheduler): no rosdep key, from pip -->
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>auv_common</exec_depend>
   <exec_depend>auv_evaluation</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-ruff-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

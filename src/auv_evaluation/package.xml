@@ -7,14 +7,18 @@
   <maintainer email="maintainers@auv-fsmc.invalid">AUV FSMC maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- mcap (auv_evaluation.bag's raw MCAP reader): no rosdep key, from pip (requirements.txt) -->
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>auv_common</exec_depend>
   <exec_depend>auv_sim_node</exec_depend>
   <exec_depend>auv_los_guidance</exec_depend>
   <exec_depend>auv_fsmc_controller</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-ruff-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

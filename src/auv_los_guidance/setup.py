@@ -12,6 +12,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    extras_require={'test': ['pytest', 'ruff']},
     maintainer='AUV FSMC maintainers',
     maintainer_email='maintainers@auv-fsmc.invalid',
     description='LOS guidance node: virtual target, errors, nu_LOS, q_d, u_d (eqs. 9-20).',

@@ -12,6 +12,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    extras_require={'test': ['pytest', 'ruff']},
     maintainer='AUV FSMC maintainers',
     maintainer_email='maintainers@auv-fsmc.invalid',
     description='Vertical-plane AUV plant simulator node (eqs. 1, 3, 31).',
