@@ -4,7 +4,8 @@ Usage: recorder --out DIR [--ros-args ...]. Serialized bytes from raw subscripti
 go straight into the bag (no decode / re-encode). A chunk is closed at least every
 ``--flush`` wall seconds so a crash loses little. On /sim/status "done" (or an
 envelope end) the recorder keeps listening for ``--grace`` seconds, then closes the
-bag and exits 0; SIGINT / SIGTERM also close it cleanly.
+bag and exits 0; SIGINT / SIGTERM also close it cleanly. It logs "receiving" once, at the
+first message of any topic.
 """
 
 from __future__ import annotations
@@ -78,21 +79,28 @@ class RecorderNode(SuiteNode):
             self.create_subscription(msg_type, topic,
                                      lambda data, topic=topic: self.on_raw(topic, data),
                                      ros_io.qos_for(topic, "record"), raw=True)
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(flush_period, self.on_flush, clock=steady)
+        self.receiving = False
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(flush_period, self.on_flush, clock=self.steady)
         self.get_logger().info(f"recording {len(ros_io.SUITE_TOPICS)} topics to {out}")
 
     def on_raw(self, topic: str, data: bytes) -> None:
         self.bag.write(topic, time.time_ns(), data)
         self.last_activity = time.monotonic()
+        if not self.receiving:
+            self.receiving = True
+            self.get_logger().info(f"receiving (first message on {topic})")
         if topic == ros_io.TOPIC_STATUS and self.done_at is None:
             if deserialize_message(data, ros_io.String).data != ros_io.STATUS_RUNNING:
                 self.done_at = time.monotonic()
+                self.create_timer(self.grace, self.on_grace, clock=self.steady)
 
     def on_flush(self) -> None:
         self.bag.flush()
-        if self.done_at is not None and time.monotonic() - self.done_at > self.grace:
-            self.finish(0)
+
+    def on_grace(self) -> None:
+        """``--grace`` s after the run's final status: stop (the bag is closed on the way out)."""
+        self.finish(0)
 
     def close(self) -> None:
         self.bag.close()

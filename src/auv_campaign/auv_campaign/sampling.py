@@ -263,12 +263,16 @@ def load_campaign(path: str | Path, *, trials: int | None = None, seed: int | No
                             f"(allowed: {', '.join(sorted(KEYS))})")
     base_path = _resolve_base(doc.get("base"), path.resolve().parent)
     overrides = dict(doc.get("overrides") or {})
+    origins = {k: f"campaign file '{path}': overrides" for k in overrides}
     dur = duration if duration is not None else doc.get("duration")
     if dur is not None:
         overrides["scenario.duration"] = dur
+        origins["scenario.duration"] = ("--duration" if duration is not None
+                                        else f"campaign file '{path}': duration")
     if t_ss is not None:
         overrides["scenario.t_ss"] = t_ss
-    base = load_params_file(base_path, overrides)
+        origins["scenario.t_ss"] = "--t-ss"
+    base = load_params_file(base_path, overrides, origins)
     if base["scenario.t_ss"] >= base["scenario.duration"]:
         raise CampaignError(f"parameter 'scenario.t_ss' = {base['scenario.t_ss']} must be below "
                             f"'scenario.duration' = {base['scenario.duration']} (set both, e.g. "

@@ -18,7 +18,14 @@ import yaml
 
 
 class ConfigError(ValueError):
-    """A parameter or config file is missing, of the wrong type, or out of range."""
+    """A parameter or config file is missing, of the wrong type, or out of range.
+
+    ``param`` names the offending parameter when there is one.
+    """
+
+    def __init__(self, message: str, param: str | None = None) -> None:
+        super().__init__(message)
+        self.param = param
 
 
 @dataclass(frozen=True)
@@ -208,12 +215,16 @@ def validate(values: Mapping[str, Any], names: Iterable[str] | None = None) -> d
     out: dict[str, Any] = {}
     for name in wanted:
         if name not in values:
-            raise ConfigError(f"parameter '{name}' is missing ({SCHEMA[name].description})")
-        out[name] = SCHEMA[name].check(values[name])
+            raise ConfigError(f"parameter '{name}' is missing ({SCHEMA[name].description})",
+                              name)
+        try:
+            out[name] = SCHEMA[name].check(values[name])
+        except ConfigError as exc:
+            raise ConfigError(str(exc), name) from None
     for lo, hi in (("fuzzy.kappa_u_min", "fuzzy.kappa_u_max"),
                    ("fuzzy.kappa_q_min", "fuzzy.kappa_q_max")):
         if lo in out and hi in out and out[lo] > out[hi]:
-            raise ConfigError(f"parameter '{lo}' = {out[lo]!r} exceeds '{hi}' = {out[hi]!r}")
+            raise ConfigError(f"parameter '{lo}' = {out[lo]!r} exceeds '{hi}' = {out[hi]!r}", lo)
     return out
 
 
@@ -248,15 +259,34 @@ def read_params_file(path: str | Path, node_name: str | None = None) -> dict[str
     return merged
 
 
-def load_params_file(path: str | Path, overrides: Mapping[str, Any] | None = None
+def load_params_file(path: str | Path, overrides: Mapping[str, Any] | None = None,
+                     overrides_from: str | Mapping[str, str] = "override"
                      ) -> dict[str, Any]:
-    """Read, apply ``overrides`` (dotted keys) and validate the whole schema."""
+    """Read, apply ``overrides`` (dotted keys) and validate the whole schema.
+
+    An error names where the offending value came from: the file, or for a name given in
+    ``overrides`` its ``overrides_from`` label (one for all, e.g. ``--set``, or per name).
+    """
     values = read_params_file(path)
-    values.update(overrides or {})
+    overrides = dict(overrides or {})
+    values.update(overrides)
+
+    def origin(name: str) -> str:
+        if name not in overrides:
+            return f"config file '{path}'"
+        if isinstance(overrides_from, str):
+            return overrides_from
+        return overrides_from.get(name, "override")
+
     unknown = sorted(k for k in values if k not in SCHEMA and k != "use_sim_time")
     if unknown:
-        raise ConfigError(f"config file '{path}': unknown parameter '{unknown[0]}'")
-    return validate(values)
+        raise ConfigError(f"{origin(unknown[0])}: unknown parameter '{unknown[0]}'")
+    try:
+        return validate(values)
+    except ConfigError as exc:
+        if exc.param is None:
+            raise
+        raise ConfigError(f"{origin(exc.param)}: {exc}", exc.param) from None
 
 
 def section(values: Mapping[str, Any], prefix: str) -> dict[str, Any]:

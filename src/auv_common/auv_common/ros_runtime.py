@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import signal
 import sys
@@ -108,6 +109,8 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         rclpy.try_shutdown()
         return 2
     executor.add_node(node)
+    faulthandler.register(signal.SIGUSR1, all_threads=True)  # a hung node shows its stacks
+    node.get_logger().info(f"ready ({os.environ.get(EXECUTOR_ENV, DEFAULT_EXECUTOR)} executor)")
     try:
         while rclpy.ok() and not node.finished and not stop[0]:
             executor.spin_once(timeout_sec=0.1)

@@ -37,7 +37,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="override one dotted parameter (repeatable; VALUE: a number, else "
                          "parsed as YAML)")
     args = ap.parse_args(argv)
-    overrides = {}
+    overrides, origins = {}, {}
     for item in args.set:
         name, sep, value = item.partition("=")
         if not sep or not name:
@@ -45,15 +45,18 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         try:
             overrides[name.strip()] = _parse_value(value)
+            origins[name.strip()] = f"--set {name.strip()}"
         except yaml.YAMLError as exc:
             print(f"auv-offline: --set {item!r}: not a YAML value ({exc})", file=sys.stderr)
             return 2
     if args.duration is not None:
         overrides["scenario.duration"] = args.duration
+        origins["scenario.duration"] = "--duration"
     if args.path is not None:
         overrides["path.type"] = args.path
+        origins["path.type"] = "--path"
     try:
-        cfg = load_params_file(args.config or default_config_path(), overrides)
+        cfg = load_params_file(args.config or default_config_path(), overrides, origins)
         if cfg["scenario.t_ss"] >= cfg["scenario.duration"]:
             raise ConfigError(f"parameter 'scenario.t_ss' = {cfg['scenario.t_ss']} must be below "
                               f"'scenario.duration' = {cfg['scenario.duration']} for the metrics")
