@@ -182,8 +182,8 @@ def test_nearest_s_matches_a_dense_brute_force_search(path):
 
 def test_track_follows_the_path_where_a_global_search_would_jump():
     """A hairpin whose long legs are 3 m apart, flown 1.6 m off each long leg towards the
-    other (on the path near the turns): the tracked search stays on the leg being flown, a global nearest search per
-    sample jumps to the other leg (1.4 m away)."""
+    other (on the path near the turns): the tracked search stays on the leg being flown,
+    a global nearest search per sample jumps to the other leg (1.4 m away)."""
     path = WaypointPath((0.0, 100.0, 100.0, 0.0), (10.0, 10.0, 13.0, 13.0), 1.0)
     s_true = np.linspace(0.0, path.length, 600)
     first, last = path.segments[1].s0, path.segments[-2].s0  # the long legs end / start

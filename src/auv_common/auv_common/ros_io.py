@@ -172,6 +172,11 @@ def wrench_from_msg(m: WrenchStamped) -> tuple[float, float]:
     return m.wrench.force.x, m.wrench.torque.y
 
 
+def target_s_from_msg(m: PointStamped) -> float:
+    """The path parameter s of a /guidance/virtual_target message (point.y)."""
+    return m.point.y
+
+
 def _stamped(msg_type: type, t_ns: int, frame: str):
     m = msg_type()
     set_stamp(m.header.stamp, t_ns)

@@ -13,6 +13,7 @@ from typing import Mapping
 import numpy as np
 from auv_fsmc_controller.controller import ControlOutput, controller_from_config
 from auv_los_guidance.guidance import GuidanceOutput, guidance_from_config
+from auv_los_guidance.paths import path_end
 from auv_sim_node.plant import plant_from_config
 
 COLUMNS = ("t", "x", "z", "theta", "u", "w", "q", "s", "s_dot", "x_F", "z_F", "nu_F", "kappa",
@@ -32,7 +33,11 @@ _COLUMN_INDEX = tuple(_ROW_FIELDS.index(_ALIASES.get(name, name)) for name in CO
 
 def run_closed_loop(cfg: Mapping[str, object], law: str | None = None,
                     duration: float | None = None) -> dict[str, np.ndarray]:
-    """Simulate the scenario of a validated flat config; return the trajectory columns."""
+    """Simulate the scenario of a validated flat config; return the trajectory columns.
+
+    A mission (a path with an end) stops at the first step whose virtual target has
+    reached the end, as sim_node does.
+    """
     plant = plant_from_config(cfg)
     guidance = guidance_from_config(cfg)
     controller = controller_from_config(cfg, law)
@@ -43,12 +48,16 @@ def run_closed_loop(cfg: Mapping[str, object], law: str | None = None,
     buf, row_size, pack_row = log.data, _ROW.size, _ROW.pack_into
     guide, control, step, isfinite = guidance.update, controller.update, plant.step, math.isfinite
     y = plant.state
+    s_end = path_end(guidance.path)
     for k in range(n):
         t = k * dt
         g = guide(t, y)
         c = control(t, y, g)
         pack_row(buf, k * row_size, t, *y, *g, *c)
         if k < n - 1:
+            if g.s >= s_end:  # mission complete at its last waypoint
+                log = log[:k + 1]
+                break
             y = step(c.tau_u, c.tau_q)
             if not all(map(isfinite, y)):
                 log = log[:k + 1]

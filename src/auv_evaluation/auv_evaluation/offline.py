@@ -9,6 +9,7 @@ from pathlib import Path
 
 import yaml
 from auv_common.config import ConfigError, default_config_path, load_params_file
+from auv_los_guidance.paths import path_from_config
 
 from auv_evaluation.closed_loop import run_closed_loop
 from auv_evaluation.metrics import compute_metrics, spec_failures
@@ -30,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--law", choices=("smc", "fsmc", "smc_bl"), default=None)
     ap.add_argument("--compare", action="store_true", help="run smc and fsmc")
     ap.add_argument("--duration", type=float, default=None, help="override scenario.duration [s]")
-    ap.add_argument("--path", choices=("tanh", "line", "sine"), default=None,
+    ap.add_argument("--path", choices=("tanh", "line", "sine", "waypoints"), default=None,
                     help="override path.type")
     ap.add_argument("--out", type=Path, default=None, help="write the JSON here too")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
@@ -60,6 +61,7 @@ def main(argv: list[str] | None = None) -> int:
         if cfg["scenario.t_ss"] >= cfg["scenario.duration"]:
             raise ConfigError(f"parameter 'scenario.t_ss' = {cfg['scenario.t_ss']} must be below "
                               f"'scenario.duration' = {cfg['scenario.duration']} for the metrics")
+        path_from_config(cfg)  # a waypoint list that cannot be joined stops here, named
     except ConfigError as exc:
         print(f"auv-offline: {exc}", file=sys.stderr)
         return 2

@@ -14,9 +14,9 @@ from std_msgs.msg import String
 
 from auv_common import ros_io
 from auv_los_guidance.guidance import guidance_from_config
-from auv_los_guidance.paths import nearest_s
+from auv_los_guidance.paths import nearest_s, path_end
 
-PARAMS = ("path", "guidance")
+PARAMS = ("path", "guidance", "controller.law")  # controller.law: command_filter auto
 
 
 class LosGuidanceNode(SuiteNode):
@@ -25,6 +25,7 @@ class LosGuidanceNode(SuiteNode):
         cfg = declare_and_validate(self, PARAMS)
         self.guidance = guidance_from_config(cfg)
         self.U_d = cfg["guidance.U_d"]
+        self.s_end = path_end(self.guidance.path)  # mission end (inf: none); sim_node stops
         self.pubs = {topic: self.create_publisher(ros_io.SUITE_TOPICS[topic], topic,
                                                   ros_io.QOS_PUBLISH)
                      for topic in (ros_io.TOPIC_LOS, ros_io.TOPIC_REFERENCE,
@@ -51,7 +52,7 @@ class LosGuidanceNode(SuiteNode):
         """Joining a run under way (a restart): put the virtual target nearest the vehicle."""
         s0, t = self.guidance.s, t_ns * 1e-9
         self.guidance.s = nearest_s(self.guidance.path, state[0], state[1],
-                                    s0 - 10.0, s0 + 2.0 * self.U_d * t + 50.0)
+                                    s0 - 10.0, s0 + 2.0 * self.U_d * t + 50.0)  # to the end
         self.get_logger().warning(f"joined at t = {t:.2f} s: virtual target resumed at "
                                   f"s = {self.guidance.s:.3f}")
 
@@ -78,6 +79,9 @@ class LosGuidanceNode(SuiteNode):
             if self.last_good is not None:
                 self.publish(t_ns, self.last_good)
             return
+        if g.s >= self.s_end and (self.last_good is None or self.last_good.s < self.s_end):
+            self.get_logger().info(f"mission complete at t = {t_ns * 1e-9:.2f} s: virtual "
+                                   f"target at the last waypoint (s = {g.s:.3f})")
         self.last_good = g
         self.last_t_ns = t_ns
         self.publish(t_ns, g)

@@ -2,7 +2,11 @@
 
 lockstep: publish state k, wait for the wrench stamped k, integrate to k+1.
 realtime: a wall timer advances the plant at ``sim.real_time_factor`` holding the last wrench.
-The run ends at ``scenario.duration`` (status "done") or on an envelope breach.
+The run ends at ``scenario.duration`` (status "done") or on an envelope breach. A mission
+(a path with an end: waypoints) ends when /guidance/virtual_target reaches the end of the
+path: in lockstep the sim advances from step k only once it has both the wrench and the
+virtual target stamped k, so the last step does not depend on DDS timing (status "done:
+mission complete at waypoint N ...").
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ import math
 import time
 
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from auv_los_guidance.paths import path_end, path_from_config
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from std_msgs.msg import String
@@ -18,7 +23,7 @@ from std_msgs.msg import String
 from auv_common import ros_io
 from auv_sim_node.plant import plant_from_config
 
-PARAMS = ("scenario", "sim", "plant", "disturbance", "initial",
+PARAMS = ("scenario", "sim", "plant", "disturbance", "initial", "path",
           "controller.tau_u_max", "controller.tau_q_max")
 MATCH_SETTLE = 0.5  # s wall between "subscribers matched" and the first state
 
@@ -28,6 +33,12 @@ class SimNode(SuiteNode):
         super().__init__("sim_node")
         cfg = declare_and_validate(self, PARAMS)
         self.plant = plant_from_config(cfg)
+        path = path_from_config(cfg)  # a bad waypoint list stops the node here (exit 2)
+        self.s_end = path_end(path)
+        self.mission = math.isfinite(self.s_end)
+        self.last_waypoint = len(getattr(path, "x", ())) - 1
+        self.pending: tuple[float, float] | None = None  # lockstep mission: wrench k, held
+        self.target_s: float | None = None  # s of the virtual target stamped k
         self.mode = cfg["sim.mode"]
         self.dt_ns = int(round(cfg["sim.dt"] * 1e9))
         self.n_steps = int(round(cfg["scenario.duration"] / cfg["sim.dt"]))
@@ -46,6 +57,9 @@ class SimNode(SuiteNode):
         self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_PUBLISH)
         self.create_subscription(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, self.on_wrench,
                                  ros_io.QOS_RELIABLE)
+        if self.mission:
+            self.create_subscription(ros_io.PointStamped, ros_io.TOPIC_VIRTUAL_TARGET,
+                                     self.on_target, ros_io.QOS_RELIABLE)
         self.k = 0
         self.started = False
         self.started_wall = 0.0  # time.monotonic() of the first state
@@ -124,6 +138,29 @@ class SimNode(SuiteNode):
             self.status(ros_io.STATUS_DONE)
             self.finish(0)
 
+    def complete(self, s: float) -> None:
+        """The virtual target reached the end of the mission: end the run (exit 0)."""
+        x, z = self.plant.state[0], self.plant.state[1]
+        t, wall = self.t_ns() * 1e-9, time.monotonic() - self.started_wall
+        text = (f"mission complete at waypoint {self.last_waypoint} at t = {t:.2f} s "
+                f"(s = {s:.3f} of {self.s_end:.3f}; vehicle at x = {x:.2f} m, z = {z:.2f} m)")
+        self.get_logger().info(f"{text}, {wall:.2f} s wall; {self.rejected} wrenches rejected")
+        self.status(f"{ros_io.STATUS_DONE}: {text}")
+        self.finish(0)
+
+    def try_advance(self) -> None:
+        """Lockstep mission: step once the wrench and the virtual target of step k are in."""
+        if self.pending is None or self.target_s is None:
+            return
+        tau, s = self.pending, self.target_s
+        self.pending = self.target_s = None
+        if s >= self.s_end:
+            self.complete(s)
+            return
+        self.advance(*tau)
+        if not self.finished:
+            self.publish_state()
+
     def close(self) -> None:
         """Before exiting, make sure the final state and status reached every subscriber."""
         if not self.context.ok():
@@ -174,14 +211,33 @@ class SimNode(SuiteNode):
         if self.warned:
             self.get_logger().info("wrench received again; resuming")
             self.warned = False
+        if self.mission:
+            self.pending = tau
+            self.try_advance()
+            return
         self.advance(*tau)
         if not self.finished:
             self.publish_state()
+
+    def on_target(self, msg: ros_io.PointStamped) -> None:
+        if self.finished:
+            return
+        s = ros_io.target_s_from_msg(msg)
+        if self.mode == "realtime":
+            if s >= self.s_end and self.target_s is None:
+                self.target_s = s  # on_tick ends the run
+            return
+        if ros_io.stamp_ns(msg.header.stamp) == self.t_ns() and self.started:
+            self.target_s = s
+            self.try_advance()
 
     def on_tick(self) -> None:
         if self.finished:
             return
         if not self.ready():
+            return
+        if self.target_s is not None:  # realtime mission: the target reached the end
+            self.complete(self.target_s)
             return
         self.publish_state()
         self.advance(*self.tau)
