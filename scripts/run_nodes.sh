@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
-# Start sim_node, los_guidance_node and fsmc_controller_node (and the recorder with --record).
+# Start sim_node, los_guidance_node and fsmc_controller_node (and the recorder with --record;
+# scene_node with --record or --live; live_bridge, the Foxglove WebSocket server, with --live).
 # Uses `ros2 run` when a ros2 command exists, else the console scripts of .venv.
 # Returns when the sim ends the run (or on Ctrl-C / SIGTERM); stops every process it started.
 #
 # usage: scripts/run_nodes.sh [--config FILE] [--law smc|fsmc|smc_bl] [--mode lockstep|realtime]
 #                             [--duration S] [--record BAG_DIR] [--log-dir DIR] [-p name:=value ...]
+#                             [--live]   (realtime at 1x unless --mode / -p say otherwise)
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 CONFIG="$ROOT/src/auv_bringup/config/paper_scenario.yaml"
 RECORD=""
 LOGDIR=""
+LIVE=()
 EXTRA=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -19,8 +22,9 @@ while [ $# -gt 0 ]; do
     --duration) EXTRA+=(-p "scenario.duration:=$2"); shift 2 ;;
     --record) RECORD="$2"; shift 2 ;;
     --log-dir) LOGDIR="$2"; shift 2 ;;
+    --live) LIVE=(-p sim.mode:=realtime -p sim.real_time_factor:=1.0); shift ;;
     -p) EXTRA+=(-p "$2"); shift 2 ;;
-    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
     *) echo "run_nodes.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -57,13 +61,17 @@ stop_all() {
 on_signal() { echo "run_nodes.sh: stopping" >&2; stop_all; exit 130; }
 trap on_signal INT TERM
 
-ROSARGS=(--ros-args --params-file "$CONFIG" "${EXTRA[@]}")
+ROSARGS=(--ros-args --params-file "$CONFIG" "${LIVE[@]}" "${EXTRA[@]}")
 WAIT=2
 if [ -n "$RECORD" ]; then
   start auv_bag_tools recorder --out "$RECORD" "${ROSARGS[@]}"
   REC_PID="${PIDS[-1]}"
   WAIT=3
 fi
+if [ -n "$RECORD" ] || [ ${#LIVE[@]} -gt 0 ]; then
+  start auv_live scene_node "${ROSARGS[@]}"; WAIT=$((WAIT + 1))
+fi
+[ ${#LIVE[@]} -gt 0 ] && start auv_live live_bridge "${ROSARGS[@]}"
 start auv_los_guidance los_guidance_node "${ROSARGS[@]}"
 start auv_fsmc_controller fsmc_controller_node "${ROSARGS[@]}"
 start auv_sim_node sim_node "${ROSARGS[@]}" -p "sim.wait_subscribers:=$WAIT"

@@ -5,7 +5,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$ROOT/.venv"
 PY="${PYTHON:-python3}"
-PKGS=(auv_common auv_sim_node auv_los_guidance auv_fsmc_controller auv_evaluation auv_bag_tools auv_bringup auv_campaign)
+PKGS=(auv_common auv_sim_node auv_los_guidance auv_fsmc_controller auv_evaluation auv_bag_tools auv_bringup auv_campaign auv_live)
 stamp_input() {
   cat "$ROOT/requirements.txt" "$ROOT/requirements-test.txt"
   for p in "${PKGS[@]}"; do cat "$ROOT/src/$p/setup.py" "$ROOT/src/$p/package.xml"; done
@@ -27,7 +27,7 @@ if [ "$(cat "$VENV/.auv_stamp" 2>/dev/null)" != "$want" ]; then
     echo "setup: pip install failed; full log in $log" >&2
     exit 1
   fi
-  "$VENV/bin/python" -c "import rclpy, nav_msgs.msg, rosbags, mcap, auv_evaluation" \
+  "$VENV/bin/python" -c "import rclpy, nav_msgs.msg, visualization_msgs.msg, rosbags, mcap, foxglove, auv_evaluation, auv_live" \
     || { echo "setup: installation incomplete" >&2; exit 1; }
   echo "$want" > "$VENV/.auv_stamp"
 fi

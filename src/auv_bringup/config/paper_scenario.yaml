@@ -99,3 +99,13 @@
       rate_u: 0.5
       rate_q: 0.5
       width: 0.25
+    live:                    # live_bridge (auv_live): Foxglove WebSocket server
+      host: 127.0.0.1        # loopback only unless you name another address
+      port: 8765             # 0: any free port (the node logs the URL)
+      topics: all            # all | comma-separated suite topics
+      backlog: 1024          # messages per client; a slow client loses the oldest
+    scene:                   # scene_node (auv_live): /scene/* for viewers, world_ned
+      rate: 20.0             # Hz in sim time
+      path_step: 0.25        # m of s between path samples
+      hull_length: 5.0       # m, drawn hull: volume B/(rho g) = 1.06 m^3 as a cylinder
+      hull_diameter: 0.52    # m

@@ -187,6 +187,20 @@ def _build_schema() -> dict[str, ParamSpec]:
         ParamSpec("fuzzy.rate_q", float, "kappa_q rate at full fuzzy output [rad/s^3]", **gain),
         ParamSpec("fuzzy.width", float, "Gaussian set width on the normalised input",
                   lo=0.0, lo_open=True, hi=2.0),
+        ParamSpec("live.host", str,
+                  "live_bridge: address the Foxglove WebSocket server listens on"),
+        ParamSpec("live.port", int, "live_bridge: TCP port (0: any free port)", lo=0, hi=65535),
+        ParamSpec("live.topics", str,
+                  "live_bridge: 'all' or a comma-separated list of suite topics to serve"),
+        ParamSpec("live.backlog", int,
+                  "live_bridge: messages queued per client before the oldest is dropped",
+                  lo=1, hi=1_000_000),
+        ParamSpec("scene.rate", float, "scene_node: marker rate in sim time [Hz]",
+                  lo=0.0, lo_open=True, hi=1000.0),
+        ParamSpec("scene.path_step", float, "scene_node: path sampling step in s [m]",
+                  lo=1e-3, hi=100.0),
+        ParamSpec("scene.hull_length", float, "scene_node: drawn hull length [m]", **gain),
+        ParamSpec("scene.hull_diameter", float, "scene_node: drawn hull diameter [m]", **gain),
     ]
     return {s.name: s for s in specs}
 

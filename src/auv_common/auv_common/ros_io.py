@@ -18,6 +18,9 @@ import this module. Field mapping (also in the README interface table):
   z = saturation bits (1: tau_u, 2: tau_q) |
 | /sim/status | std_msgs/String | "running", "done", "envelope: ..." (transient local) |
 | /suite/events | std_msgs/String | rejected inputs and other faults, one line each |
+| /scene/path | nav_msgs/Path | the reference path in world_ned, once per run (transient local) |
+| /scene/markers | visualization_msgs/MarkerArray | vehicle body, virtual target, LOS line |
+| /scene/errors | geometry_msgs/Vector3Stamped | x = s_e [m], y = nu_e [rad], z = U_e [m/s] |
 """
 
 from __future__ import annotations
@@ -28,15 +31,19 @@ from typing import Sequence
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import (
     AccelStamped,
+    Point,
     PointStamped,
+    PoseStamped,
     TwistStamped,
     Vector3Stamped,
     WrenchStamped,
 )
 from nav_msgs.msg import Odometry
+from nav_msgs.msg import Path as PathMsg
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
+from visualization_msgs.msg import Marker, MarkerArray
 
 FRAME_WORLD = "world_ned"
 FRAME_BODY = "base_link_frd"
@@ -53,6 +60,15 @@ TOPIC_VIRTUAL_TARGET = "/guidance/virtual_target"
 TOPIC_GAINS = "/controller/gains"
 TOPIC_STATUS = "/sim/status"
 TOPIC_EVENTS = "/suite/events"
+# Scene for viewers (auv_live scene_node), sampled at scene.rate in sim time, in FRAME_WORLD.
+TOPIC_SCENE_PATH = "/scene/path"
+TOPIC_SCENE_MARKERS = "/scene/markers"
+TOPIC_SCENE_ERRORS = "/scene/errors"
+SCENE_TOPICS: dict[str, type] = {
+    TOPIC_SCENE_PATH: PathMsg,
+    TOPIC_SCENE_MARKERS: MarkerArray,
+    TOPIC_SCENE_ERRORS: Vector3Stamped,
+}
 
 # Every suite topic with its type, for the recorder and replay.
 SUITE_TOPICS: dict[str, type] = {
@@ -67,6 +83,7 @@ SUITE_TOPICS: dict[str, type] = {
     TOPIC_GAINS: Vector3Stamped,
     TOPIC_STATUS: String,
     TOPIC_EVENTS: String,
+    **SCENE_TOPICS,
 }
 
 # Lockstep needs every message: reliable, and deep enough (writer and reader history) that
@@ -86,6 +103,10 @@ QOS_RECORD = QOS_PUBLISH  # the recorder's subscriptions: history from late-matc
 QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# The reference path is published once per run: latched, the last sample only.
+QOS_SCENE_PATH = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                            reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 STATUS_RUNNING = "running"
 STATUS_DONE = "done"
@@ -95,6 +116,8 @@ def qos_for(topic: str, role: str) -> QoSProfile:
     """QoS of a suite topic for ``role`` 'publish', 'record' or 'subscribe'."""
     if topic == TOPIC_STATUS:
         return QOS_LATCHED
+    if topic == TOPIC_SCENE_PATH:
+        return QOS_SCENE_PATH
     return {"publish": QOS_PUBLISH, "record": QOS_RECORD, "subscribe": QOS_RELIABLE}[role]
 
 
@@ -252,3 +275,77 @@ def gains_msg(t_ns: int, kappa_u: float, kappa_q: float, sat_u: bool, sat_q: boo
 
 def all_finite(values: Sequence[float]) -> bool:
     return all(math.isfinite(v) for v in values)
+
+
+# ------------------------------------------------------------------ scene (auv_live)
+
+
+def _pitch_quaternion(q, angle: float) -> None:
+    """Rotation by ``angle`` about the y axis (pitch, nose-up positive in NED/FRD), in place."""
+    q.w, q.x, q.y, q.z = math.cos(0.5 * angle), 0.0, math.sin(0.5 * angle), 0.0
+
+
+def path_msg(t_ns: int, points: Sequence[tuple[float, float, float]]) -> PathMsg:
+    """nav_msgs/Path in FRAME_WORLD of (x_F, z_F, nu_F) samples, poses along the tangent."""
+    m = PathMsg()
+    m.header.frame_id = FRAME_WORLD
+    set_stamp(m.header.stamp, t_ns)
+    for x_F, z_F, nu_F in points:
+        pose = _stamped(PoseStamped, t_ns, FRAME_WORLD)
+        pose.pose.position.x, pose.pose.position.z = float(x_F), float(z_F)
+        _pitch_quaternion(pose.pose.orientation, nu_F)
+        m.poses.append(pose)
+    return m
+
+
+_SCENE_COLOURS = {"vehicle": (1.0, 0.8, 0.1), "target": (0.9, 0.2, 0.2),
+                  "los": (0.2, 0.9, 0.3), "aim": (0.2, 0.9, 0.3)}
+SCENE_MARKER_IDS = {"vehicle": 0, "target": 1, "los": 2, "aim": 3}
+
+
+def new_scene_markers(hull_length: float, hull_diameter: float) -> MarkerArray:
+    """The scene's markers (vehicle cylinder, target and aim spheres, LOS line), for
+    :func:`fill_scene_markers`; sizes in metres."""
+    shapes = {"vehicle": (Marker.CYLINDER, (hull_diameter, hull_diameter, hull_length)),
+              "target": (Marker.SPHERE, (hull_diameter,) * 3),
+              "los": (Marker.LINE_STRIP, (0.25 * hull_diameter, 0.0, 0.0)),
+              "aim": (Marker.SPHERE, (0.5 * hull_diameter,) * 3)}
+    out = MarkerArray()
+    for ns, marker_id in SCENE_MARKER_IDS.items():
+        m = _stamped(Marker, 0, FRAME_WORLD)
+        m.ns, m.id, m.action = ns, marker_id, Marker.ADD
+        m.type, (m.scale.x, m.scale.y, m.scale.z) = shapes[ns][0], shapes[ns][1]
+        (m.color.r, m.color.g, m.color.b), m.color.a = _SCENE_COLOURS[ns], 1.0
+        m.pose.orientation.w = 1.0
+        if ns == "los":
+            m.points = [Point(), Point()]
+        out.markers.append(m)
+    return out
+
+
+def fill_scene_markers(msg: MarkerArray, t_ns: int, scene) -> MarkerArray:
+    """Write one auv_live.scene.Scene into the markers of :func:`new_scene_markers`.
+
+    The cylinder's axis (its z) is turned onto the body x axis: pitch theta + pi/2 about y.
+    """
+    vehicle, target, los, aim = msg.markers
+    for m in msg.markers:
+        set_stamp(m.header.stamp, t_ns)
+    vehicle.pose.position.x, vehicle.pose.position.z = scene.x, scene.z
+    _pitch_quaternion(vehicle.pose.orientation, scene.theta + 0.5 * math.pi)
+    target.pose.position.x, target.pose.position.z = scene.x_F, scene.z_F
+    aim.pose.position.x, aim.pose.position.z = scene.x_aim, scene.z_aim
+    start, end = los.points
+    start.x, start.z, end.x, end.z = scene.x, scene.z, scene.x_aim, scene.z_aim
+    return msg
+
+
+def fill_scene_errors(m: Vector3Stamped, t_ns: int, scene) -> Vector3Stamped:
+    set_stamp(m.header.stamp, t_ns)
+    v = m.vector
+    v.x, v.y, v.z = scene.s_e, scene.nu_e, scene.U_e
+    return m
+
+
+def scene_errors_msg() -> Vector3Stamped:
+    return _stamped(Vector3Stamped, 0, FRAME_FRENET)

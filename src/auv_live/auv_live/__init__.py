@@ -1,0 +1,1 @@
+"""Live view of the suite: a Foxglove WebSocket bridge and the scene topics for viewers."""

@@ -1,0 +1,124 @@
+"""What a viewer draws, computed from the suite's messages. ROS-free (plain Python).
+
+The reference path is sampled densely once per run; the vehicle, its virtual target and
+the LOS aim point are computed from a state and the virtual target of the same stamp, at
+a fixed rate in sim time (one sample per ``1 / rate`` s of stamps, not per control step).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping, NamedTuple, Sequence
+
+from auv_los_guidance.guidance import wrap_angle
+from auv_los_guidance.paths import Path, path_from_config
+
+
+class Scene(NamedTuple):
+    x: float  # m, vehicle position (world_ned)
+    z: float  # m, depth
+    theta: float  # rad, pitch (nose-up positive)
+    x_F: float  # m, virtual target P_F(s)
+    z_F: float  # m
+    x_aim: float  # m, LOS aim point: Delta_z ahead of the vehicle's projection on the tangent
+    z_aim: float  # m
+    s_e: float  # m, |P - P_F| = sqrt(x_e^2 + z_e^2)
+    nu_e: float  # rad, theta - alpha - nu_F, wrapped
+    U_e: float  # m/s, U - U_d
+
+
+def path_samples(path: Path, s_lo: float, s_hi: float, step: float
+                 ) -> list[tuple[float, float, float]]:
+    """(x_F, z_F, nu_F) at s = s_lo, s_lo + step, ... up to and including s_hi."""
+    n = max(1, int(math.floor((s_hi - s_lo) / step + 1e-9))) + 1
+    out = []
+    for i in range(n):
+        p = path.point(min(s_lo + i * step, s_hi))
+        out.append((p.x_F, p.z_F, p.nu_F))
+    return out
+
+
+def path_span(s0: float, U_d: float, duration: float) -> tuple[float, float]:
+    """The s interval a run can reach: from s0 to 1.2x the distance at U_d (ds/dt ~ U_d/|r'|
+    <= U_d for |r'| >= 1, as on every path here), plus 10 m."""
+    return s0, s0 + 1.2 * U_d * duration + 10.0
+
+
+def scene_of(path: Path, state: Sequence[float], s: float, x_F: float, z_F: float,
+             delta_z: float, U_d: float) -> Scene:
+    """The scene of one stamp from its state (x, z, theta, u, w, q) and virtual target.
+
+    Aim point: eq. (11) steers towards the point Delta_z ahead of the vehicle along the
+    path tangent at P_F, i.e. P_F + (x_e + Delta_z) t with x_e from eq. (9).
+    """
+    x, z, theta, u, w, _ = state
+    nu_F = path.point(s).nu_F
+    c, sn = math.cos(nu_F), math.sin(nu_F)  # tangent t = (cos nu_F, -sin nu_F) in (x, z)
+    dx, dz = x - x_F, z - z_F
+    ahead = dx * c - dz * sn + delta_z  # eq. (9): x_e, plus the look-ahead
+    return Scene(x, z, theta, x_F, z_F, x_F + ahead * c, z_F - ahead * sn,
+                 math.hypot(dx, dz), wrap_angle(theta - math.atan2(w, u) - nu_F),
+                 math.hypot(u, w) - U_d)
+
+
+class SceneSampler:
+    """Joins states and virtual targets by stamp; yields a Scene once per sample period.
+
+    A stamp is due when it reaches the next multiple of the period (stamps are sim time,
+    so the rate holds in lockstep and realtime alike). A stamp before the last sample
+    starts over (a new run on the same domain).
+    """
+
+    def __init__(self, path: Path, rate: float, delta_z: float, U_d: float) -> None:
+        self.path = path
+        self.period_ns = max(1, round(1e9 / rate))
+        self.delta_z = delta_z
+        self.U_d = U_d
+        self.next_ns = 0
+        self.last_ns = -1
+        self.states: dict[int, tuple[float, ...]] = {}
+        self.targets: dict[int, tuple[float, float, float]] = {}
+
+    def _due(self, t_ns: int) -> bool:
+        if t_ns < self.last_ns:  # the sim started again
+            self.next_ns, self.last_ns = 0, -1
+            self.states, self.targets = {}, {}
+        return t_ns >= self.next_ns
+
+    def add_state(self, t_ns: int, state: Sequence[float]) -> Scene | None:
+        if self._due(t_ns):
+            self.states[t_ns] = tuple(state)
+        return self._join(t_ns)
+
+    def add_target(self, t_ns: int, s: float, x_F: float, z_F: float) -> Scene | None:
+        if self._due(t_ns):
+            self.targets[t_ns] = (s, x_F, z_F)
+        return self._join(t_ns)
+
+    def _join(self, t_ns: int) -> Scene | None:
+        if t_ns not in self.states or t_ns not in self.targets:
+            if len(self.states) + len(self.targets) > 64:  # a partner that never came
+                self._drop_before(t_ns)
+            return None
+        state, (s, x_F, z_F) = self.states[t_ns], self.targets[t_ns]
+        self.last_ns = t_ns
+        self.next_ns = (t_ns // self.period_ns + 1) * self.period_ns
+        self._drop_before(self.next_ns)
+        return scene_of(self.path, state, s, x_F, z_F, self.delta_z, self.U_d)
+
+    def _drop_before(self, t_ns: int) -> None:
+        self.states = {k: v for k, v in self.states.items() if k >= t_ns}
+        self.targets = {k: v for k, v in self.targets.items() if k >= t_ns}
+
+
+def sampler_from_config(cfg: Mapping[str, object]) -> SceneSampler:
+    """A SceneSampler for the path, gains and scene rate of a validated flat config."""
+    return SceneSampler(path_from_config(cfg), float(cfg["scene.rate"]),
+                        float(cfg["guidance.delta_z"]), float(cfg["guidance.U_d"]))
+
+
+def path_from_run(cfg: Mapping[str, object]) -> list[tuple[float, float, float]]:
+    """The reference path samples of a validated flat config, over the span a run reaches."""
+    s_lo, s_hi = path_span(float(cfg["guidance.s0"]), float(cfg["guidance.U_d"]),
+                           float(cfg["scenario.duration"]))
+    return path_samples(path_from_config(cfg), s_lo, s_hi, float(cfg["scene.path_step"]))

@@ -1,0 +1,312 @@
+"""Live view (auv_live): the Foxglove WebSocket protocol against a live lockstep run, and the
+scene topics in the bag of the same run.
+
+The client here is written from the protocol's specification (foxglove/ws-protocol
+docs/spec.md): WebSocket subprotocol, JSON ``serverInfo`` / ``advertise`` / ``subscribe``,
+binary Message Data frames ``0x01 | uint32 subscription id | uint64 log time | payload``
+(little-endian). It shares no code with the bridge. Payloads are decoded with rosbags, the
+bag with mcap + mcap_ros2, and the path checked against eq. (30) written out here.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import math
+import re
+import socket
+import struct
+import threading
+
+import pytest
+import websockets
+from auv_common.config import default_config_path, load_params_file
+from dds_helpers import STATE_TOPIC, DdsRunner, mcap_file, odom_state, read_mcap, stamp_ns
+from mcap.reader import make_reader
+from rosbags.typesys import Stores, get_typestore
+
+# foxglove-sdk's current subprotocol first, the spec's v1 name as the fallback
+SUBPROTOCOLS = ("foxglove.sdk.v1", "foxglove.websocket.v1")
+URL_RE = re.compile(r"live view: (ws://[\d.]+:\d+)")
+SCENE_TOPICS = ("/scene/path", "/scene/markers", "/scene/errors")
+TIMEOUT = 120.0  # s, failure bound only: every wait below ends on an observed event
+
+
+def live_params(**over) -> dict:
+    return {"live.port": 0, **over}  # any free port: the bridge logs the URL
+
+
+def start_bridge(runner: DdsRunner, params: dict) -> tuple[object, str]:
+    bridge = runner.node("live_bridge", params)
+    assert runner.wait_for_text(bridge, "live view: ws://", 60.0), runner.logs()
+    return bridge, URL_RE.search(bridge.stderr() + bridge.stdout()).group(1)
+
+
+class Client:
+    """A Foxglove WebSocket client on its own thread and event loop.
+
+    ``subscribe(topics)`` connects, reads serverInfo and the advertisements, and subscribes;
+    with ``read=False`` it then never reads again (the loop is parked), like a client that
+    froze. Message Data frames are kept as (subscription id, log time, payload).
+    """
+
+    def __init__(self, url: str, read: bool = True) -> None:
+        self.url, self.read = url, read
+        self.server_info: dict = {}
+        self.channels: dict[str, dict] = {}  # topic -> advertised channel
+        self.frames: list[tuple[int, int, bytes]] = []
+        self.subprotocol: str | None = None
+        self.error: BaseException | None = None
+        self._subscribed = threading.Event()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    def subscribe(self, topics, expect: int, timeout: float = 60.0) -> dict[str, int]:
+        """Subscribe to ``topics`` once ``expect`` channels are advertised: topic -> sub id."""
+        self._want, self._expect = list(topics), expect
+        self._thread = threading.Thread(target=lambda: asyncio.run(self._main()), daemon=True)
+        self._thread.start()
+        assert self._subscribed.wait(timeout) or self.error, "no advertisement in time"
+        if self.error:
+            raise self.error
+        return self.sub_ids
+
+    async def _main(self) -> None:
+        try:
+            sock = socket.create_connection(re.match(r"ws://(.+):(\d+)", self.url).groups())
+            if not self.read:  # a small receive buffer: the server's queue fills quickly
+                sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+            async with websockets.connect(self.url, sock=sock, subprotocols=list(SUBPROTOCOLS),
+                                          max_size=None, max_queue=4 if not self.read else None,
+                                          ping_interval=None) as ws:
+                self.subprotocol = ws.subprotocol
+                self.server_info = json.loads(await ws.recv())
+                while len(self.channels) < self._expect:
+                    msg = json.loads(await ws.recv())
+                    if msg.get("op") == "advertise":
+                        self.channels.update({c["topic"]: c for c in msg["channels"]})
+                self.sub_ids = {t: i + 1 for i, t in enumerate(self._want)}
+                await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+                    {"id": i, "channelId": self.channels[t]["id"]}
+                    for t, i in self.sub_ids.items()]}))
+                self._subscribed.set()
+                if not self.read:
+                    while not self._stop.is_set():  # parked: nobody reads the socket
+                        self._stop.wait(0.05)
+                    return
+                while not self._stop.is_set():
+                    try:
+                        frame = await asyncio.wait_for(ws.recv(), 0.1)
+                    except TimeoutError:
+                        continue
+                    if isinstance(frame, bytes) and frame[0] == 0x01:
+                        sub_id, log_time = struct.unpack_from("<IQ", frame, 1)
+                        self.frames.append((sub_id, log_time, frame[13:]))
+        except BaseException as exc:  # noqa: BLE001 - reported to the test thread
+            self.error = exc
+            self._subscribed.set()
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(10.0)
+
+
+def lockstep(runner: DdsRunner, params: dict, extra_subscribers: int, timeout: float = TIMEOUT):
+    """Guidance, controller and sim; the sim starts once every /auv/state reader matched."""
+    gui = runner.node("los_guidance_node", params)
+    ctl = runner.node("fsmc_controller_node", params)
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 2 + extra_subscribers})
+    assert runner.wait(sim, timeout), f"sim did not finish\n{runner.logs()}"
+    assert sim.rc == 0, f"sim exited {sim.rc}\n{runner.logs()}"
+    return gui, ctl, sim
+
+
+def loop_wall(sim) -> float:
+    """The sim's own loop time: its 'starting' to its 'scenario done' log line (wall s)."""
+    t0, t1 = sim.log_time("subscribers matched; starting"), sim.log_time("scenario done")
+    assert t0 is not None and t1 is not None, sim.stderr()[-2000:]
+    return t1 - t0
+
+
+def bag_raw(bag, topic: str) -> list[bytes]:
+    with open(mcap_file(bag), "rb") as f:
+        reader = make_reader(f)
+        return [m.data for _s, _c, m in reader.iter_messages(topics=[topic])]
+
+
+def bag_schemas(bag) -> dict[str, tuple[str, str, str]]:
+    """topic -> (schema name, schema encoding, schema text) as the recorder wrote them."""
+    with open(mcap_file(bag), "rb") as f:
+        summary = make_reader(f).get_summary()
+    return {c.topic: (summary.schemas[c.schema_id].name, summary.schemas[c.schema_id].encoding,
+                      summary.schemas[c.schema_id].data.decode())
+            for c in summary.channels.values()}
+
+
+# ------------------------------------------------------------------ the live run
+
+
+def tanh_path(cfg: dict, s: float) -> tuple[float, float, float]:
+    """Eq. (30) (SPEC §3): x_F = s, z_F = z0 [1 + a tanh((s - s_c)/w)]; tangent elevation
+    nu_F = atan2(-z'_F, x'_F), z down."""
+    z0, a, s_c, w = (cfg[f"path.tanh.{k}"] for k in ("z0", "a", "s_c", "width"))
+    th = math.tanh((s - s_c) / w)
+    return s, z0 * (1.0 + a * th), math.atan2(-z0 * a * (1.0 - th * th) / w, 1.0)
+
+
+def pitch(q) -> float:
+    assert abs(q.x) < 1e-12 and abs(q.z) < 1e-12
+    return 2.0 * math.atan2(q.y, q.w)
+
+
+def test_live_view_of_a_lockstep_run(runner: DdsRunner, tmp_path) -> None:
+    duration = 3.0
+    cfg = load_params_file(default_config_path(), {"scenario.duration": duration})
+    params = live_params(**{"scenario.duration": duration})
+    bag = tmp_path / "bag"
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    scene = runner.node("scene_node", params)
+    bridge, url = start_bridge(runner, params)
+    client = Client(url)
+    store = get_typestore(Stores.ROS2_JAZZY)
+    try:
+        from auv_common.ros_io import SUITE_TOPICS
+        sub = client.subscribe([STATE_TOPIC], expect=len(SUITE_TOPICS))[STATE_TOPIC]
+        # recorder, scene_node and (once the client's subscription reached it) the bridge
+        lockstep(runner, params, extra_subscribers=3)
+        assert runner.wait(rec, 30.0) and rec.rc == 0, runner.logs()
+        states = bag_raw(bag, STATE_TOPIC)
+        last = store.deserialize_cdr(states[-1], "nav_msgs/msg/Odometry").header.stamp
+        deadline_ok = False
+        for _ in range(int(TIMEOUT / 0.05)):  # until the bag's last state came through
+            got = [p for s, _t, p in client.frames if s == sub]
+            if got and store.deserialize_cdr(got[-1], "nav_msgs/msg/Odometry").header.stamp \
+                    == last:
+                deadline_ok = True
+                break
+            threading.Event().wait(0.05)
+        assert deadline_ok, f"client got {len(got)} of {len(states)} states\n{runner.logs()}"
+    finally:
+        client.close()
+    assert client.error is None, client.error
+    assert bridge.running and scene.running, runner.logs()
+
+    # protocol: subprotocol, serverInfo, one cdr channel per suite topic with its ros2msg schema
+    assert client.subprotocol in SUBPROTOCOLS
+    assert client.server_info.get("op") == "serverInfo", client.server_info
+    assert set(client.channels) == set(SUITE_TOPICS)
+    schemas = bag_schemas(bag)
+    assert set(SCENE_TOPICS) <= set(schemas), sorted(schemas)
+    for topic, ch in client.channels.items():
+        assert ch["encoding"] == "cdr", ch
+        assert ch["schemaEncoding"] == "ros2msg", ch
+        assert (ch["schemaName"], "ros2msg", ch["schema"]) == schemas[topic], topic
+        assert "MSG: std_msgs/Header" in ch["schema"] or "Header" not in ch["schema"], topic
+
+    # the frames are the recorder's bytes: same states, stamps and order, not re-serialised
+    assert len({s for s, _t, _p in client.frames}) == 1
+    assert got == states, (len(got), len(states))
+    decoded = [store.deserialize_cdr(p, "nav_msgs/msg/Odometry") for p in got]
+    in_bag = read_mcap(bag)[STATE_TOPIC]
+    assert [stamp_ns(m) for m in decoded] == [stamp_ns(m) for _t, m in in_bag]
+    assert [odom_state(m) for m in decoded] == [odom_state(m) for _t, m in in_bag]
+    assert len(decoded) == round(duration / cfg["sim.dt"]) + 1
+    log_times = [t for s, t, _p in client.frames]
+    assert log_times == sorted(log_times) and log_times[0] > 1e18  # ns since the epoch
+
+    check_scene(cfg, read_mcap(bag))
+
+
+def check_scene(cfg: dict, contents: dict) -> None:
+    """The scene topics of the bag against eq. (30), the states and the guidance outputs."""
+    paths = contents["/scene/path"]
+    assert len(paths) == 1  # once per run
+    path = paths[0][1]
+    assert path.header.frame_id == "world_ned"
+    step = cfg["scene.path_step"]
+    xs = [p.pose.position.x for p in path.poses]
+    s0, U_d, duration = cfg["guidance.s0"], cfg["guidance.U_d"], cfg["scenario.duration"]
+    assert xs[0] == pytest.approx(s0) and xs[-1] >= s0 + U_d * duration  # covers the run
+    assert all(b - a == pytest.approx(step, abs=1e-9) for a, b in zip(xs, xs[1:]))
+    for pose in path.poses:
+        x_F, z_F, nu_F = tanh_path(cfg, pose.pose.position.x)
+        assert pose.header.frame_id == "world_ned"
+        assert pose.pose.position.z == pytest.approx(z_F, abs=1e-9)
+        assert pose.pose.position.y == 0.0
+        assert pitch(pose.pose.orientation) == pytest.approx(nu_F, abs=1e-9)
+
+    by_stamp = {t: {stamp_ns(m): m for _r, m in contents[t]}
+                for t in ("/auv/state", "/guidance/virtual_target", "/guidance/frenet_error")}
+    markers = contents["/scene/markers"]
+    period = round(1e9 / cfg["scene.rate"])
+    stamps = [stamp_ns(m.markers[0]) for _r, m in markers]
+    last_state = max(by_stamp["/auv/state"])
+    assert stamps == list(range(0, last_state + 1, period))  # the scene rate in sim time
+    half_L = 0.5 * cfg["scene.hull_length"]
+    delta_z = cfg["guidance.delta_z"]
+    for _r, array in markers:
+        vehicle, target, los, aim = array.markers
+        t = stamp_ns(vehicle)
+        x, z, theta, u, w, _q = odom_state(by_stamp["/auv/state"][t])
+        vt = by_stamp["/guidance/virtual_target"][t].point
+        fe = by_stamp["/guidance/frenet_error"][t].point
+        assert {m.header.frame_id for m in array.markers} == {"world_ned"}
+        assert (vehicle.pose.position.x, vehicle.pose.position.z) == (x, z)
+        assert vehicle.scale.z == cfg["scene.hull_length"]
+        # the cylinder's axis (its z) along the body x axis (cos theta, 0, -sin theta)
+        assert pitch(vehicle.pose.orientation) == pytest.approx(theta + math.pi / 2, abs=1e-12)
+        assert (target.pose.position.x, target.pose.position.z) == (vt.x, vt.z)
+        (p0, p1) = los.points
+        assert (p0.x, p0.z) == (x, z) and (p1.x, p1.z) == (aim.pose.position.x,
+                                                           aim.pose.position.z)
+        # the aim point lies on the path tangent at P_F, x_e + delta_z ahead (eqs. 9, 11)
+        _x, _z, nu_F = tanh_path(cfg, vt.y)
+        tx, tz = math.cos(nu_F), -math.sin(nu_F)
+        ax, az = p1.x - vt.x, p1.z - vt.z
+        assert ax * tz - az * tx == pytest.approx(0.0, abs=1e-9)
+        assert ax * tx + az * tz == pytest.approx(fe.x + delta_z, abs=1e-9)
+        assert half_L > 0
+    errors = {stamp_ns(m): m.vector for _r, m in contents["/scene/errors"]}
+    assert sorted(errors) == stamps
+    for t, v in errors.items():
+        fe = by_stamp["/guidance/frenet_error"][t].point
+        _x, _z, _th, u, w, _q = odom_state(by_stamp["/auv/state"][t])
+        assert v.x == pytest.approx(math.hypot(fe.x, fe.z), abs=1e-9)  # s_e
+        assert v.y == pytest.approx(fe.y, abs=1e-12)  # nu_e
+        assert v.z == pytest.approx(math.hypot(u, w) - cfg["guidance.U_d"], abs=1e-12)
+
+
+# ------------------------------------------------------------------ a frozen client
+
+
+def test_a_client_that_never_reads_does_not_stall_the_run(runner: DdsRunner) -> None:
+    """Same run twice, bridge up: without a client, then with a client subscribed to every
+    channel that never reads. The second run completes at a real-time factor >= 0.9x the
+    first (each judged by the sim's own loop time), and the bridge dropped messages rather
+    than holding the suite."""
+    from auv_common.ros_io import SUITE_TOPICS
+
+    duration = 10.0
+    params = live_params(**{"scenario.duration": duration})
+    scene = runner.node("scene_node", params)
+    bridge, url = start_bridge(runner, params)
+    walls = {}
+    for label in ("no client", "frozen client"):
+        client = None
+        if label == "frozen client":
+            client = Client(url, read=False)
+            client.subscribe(list(SUITE_TOPICS), expect=len(SUITE_TOPICS))
+        try:
+            # scene_node, and the bridge while the frozen client wants /auv/state
+            procs = lockstep(runner, params, extra_subscribers=1 + (client is not None))
+            walls[label] = loop_wall(procs[2])
+            runner.stop(procs[:2])
+        finally:
+            if client is not None:
+                assert client.error is None, client.error
+                client.close()
+    assert bridge.running and scene.running, runner.logs()
+    rtf = {k: duration / v for k, v in walls.items()}
+    print(f"\nLIVE-FIGURE: lockstep RTF {rtf}; ratio {rtf['frozen client'] / rtf['no client']:.3f}")
+    assert rtf["frozen client"] >= 0.9 * rtf["no client"], rtf
