@@ -1,6 +1,7 @@
 # Robustness campaign (auv-campaign): the paper's scenario under ±20 % error on every true
 # coefficient and twice the paper's disturbance loads, with random ripple, initial state and
-# path. SMC and FSMC run on the same draws. Trial k is reproducible from (this file, seed, k):
+# path. SMC, FSMC and the robust law run on the same draws. Trial k is reproducible from
+# (this file, seed, k):
 #   auv-campaign examples/robustness.yaml                       # all trials, report under runs/
 #   auv-campaign examples/robustness.yaml --trials 100          # a quick look
 #   auv-campaign examples/robustness.yaml --trial 17 --law fsmc # one draw, scalar loop
@@ -8,7 +9,7 @@ name: robustness
 base: paper               # src/auv_bringup/config/paper_scenario.yaml (SPEC §3)
 seed: 20240601
 trials: 1000
-law: both                 # smc and fsmc on the same draws
+law: all                  # smc, fsmc and robust on the same draws
 parameters:
   # True plant: each coefficient independently base × U(0.8, 1.2). The controller keeps
   # the paper's nominal model, so its model error is this on top of the paper's own

@@ -24,7 +24,7 @@ CHILD=""
 trap 'echo "run_study.sh: interrupted" >&2; [ -n "$CHILD" ] && kill -TERM "$CHILD" 2>/dev/null; wait; exit 130' INT TERM
 base=$(( 10 + ($$ % 45) * 2 ))
 i=0
-for law in smc fsmc; do
+for law in smc fsmc robust; do
   domain=$(( base + i )); i=$((i + 1))
   echo "study: $law over DDS (ROS_DOMAIN_ID=$domain), recording $OUT/$law" >&2
   start=$EPOCHREALTIME
@@ -42,6 +42,6 @@ for law in smc fsmc; do
   fi
 done
 echo "study: evaluating bags" >&2
-auv-evaluate "$OUT/smc" "$OUT/fsmc" --out "$OUT" > "$OUT/metrics_stdout.json" || exit 1
+auv-evaluate "$OUT/smc" "$OUT/fsmc" "$OUT/robust" --out "$OUT" > "$OUT/metrics_stdout.json" || exit 1
 grep -v '^report:' "$OUT/metrics_stdout.json"
 echo "report: $OUT/report.md"

@@ -109,16 +109,17 @@ def test_lockstep_run_is_deterministic(cfg):
         np.testing.assert_array_equal(a[name], b[name])
 
 
-def test_offline_compare_writes_json(tmp_path, runs, capsys):
+def test_offline_compare_writes_json(tmp_path, runs, cfg, capsys):
     out = tmp_path / "sub" / "metrics.json"
     assert offline_main(["--compare", "--out", str(out)]) == 0
     data = json.loads(out.read_text())
     assert json.loads(capsys.readouterr().out) == data  # printed and written alike
-    assert [m["law"] for m in data] == ["smc", "fsmc"]
+    assert [m["law"] for m in data] == ["smc", "fsmc", "robust"]
     for m in data:
         assert set(METRIC_KEYS) <= set(m)
         assert m["spec_failures"] == []
-        _, ref = runs[m["law"]]
+        _, ref = runs[m["law"]] if m["law"] in runs else (None, compute_metrics(
+            run_closed_loop(cfg, m["law"]), m["law"], cfg["scenario.t_ss"], cfg["guidance.U_d"]))
         for k in METRIC_KEYS:
             assert m[k] == ref[k], k  # same deterministic run as in-process
 
@@ -129,7 +130,7 @@ def test_offline_other_paths_meet_spec5(tmp_path, path, capsys):
     assert offline_main(["--compare", "--path", path, "--out", str(out)]) == 0
     capsys.readouterr()
     data = json.loads(out.read_text())
-    assert [m["law"] for m in data] == ["smc", "fsmc"]
+    assert [m["law"] for m in data] == ["smc", "fsmc", "robust"]
     for m in data:
         assert m["spec_failures"] == []
         for key, bound in SPEC_BOUNDS.items():

@@ -78,8 +78,12 @@
       U_d: 2.0
       diff_omega: 20.0
       s0: 2.0
+      command_filter: auto   # auto (on for law robust) | on | off; docs/robust_law.md
+      cf_omega: 40.0         # rad/s
+      cf_q_max: 0.3          # rad/s
+      cf_rate_max: 1.0       # rad/s^2
     controller:
-      law: fsmc              # smc | fsmc | smc_bl
+      law: fsmc              # smc | fsmc | smc_bl | robust
       k3: 10.0
       k4: 4.0
       kappa_u: 0.5           # smc gain; fsmc initial kappa_u0
@@ -88,6 +92,9 @@
       tau_q_max: 10000.0     # N m
       boundary_layer_u: 0.01
       boundary_layer_q: 0.005
+      dob_omega_u: 5.0       # rad/s, robust only
+      dob_omega_q: 5.0       # rad/s, robust only
+      sigma_gain: 1.0        # 1/s^2, robust only (smc/fsmc use 1/gamma)
       state_timeout: 0.5     # s wall, realtime mode
     fuzzy:
       kappa_u_min: 0.0

@@ -8,9 +8,11 @@ agree with :func:`auv_evaluation.closed_loop.run_closed_loop` to rounding:
 
 1. guidance (``auv_los_guidance.guidance.LosGuidance.update``): explicit Euler on s (17),
    path point (30), errors (9), LOS angle (11), U_F (14), eq. (10), q_d (18), u_d (20),
-   alpha_dot and q_d_dot from the critically damped differentiator (exact discretisation);
+   alpha_dot and q_d_dot from the critically damped differentiator (exact discretisation),
+   or q_d, q_d_dot, sigma from the command filter (``CommandFilter``) where it is on;
 2. controller (``auv_fsmc_controller.controller.DynamicsController.update``): fuzzy gains
    first (eq. 29, discrete sliding-condition input), then eq. (24) with sgn(0) = 0, clip;
+   law robust: disturbance observers (``DisturbanceObserver``) instead of the switching term;
 3. plant (``auv_sim_node.plant.Plant.step``): classical RK4 of eqs. (1) + (3) with the
    disturbance (31), inputs held over the period.
 
@@ -32,8 +34,9 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 from auv_common.config import SCHEMA, ConfigError
+from auv_los_guidance.guidance import command_filter_on
 
-LAW_CODES = {"smc": 0, "fsmc": 1, "smc_bl": 2}
+LAW_CODES = {"smc": 0, "fsmc": 1, "smc_bl": 2, "robust": 3}
 # Parameters every trial of one batch must share (the time grid and the path shape).
 COMMON = ("scenario.duration", "scenario.t_ss", "sim.dt", "sim.substeps", "path.type")
 NUMERIC = tuple(name for name, spec in SCHEMA.items() if spec.kind in (int, float))
@@ -245,6 +248,10 @@ def run_batch(cfgs: Sequence[Mapping[str, Any]], laws: str | Sequence[str],
     is_fsmc = code == 1
     is_bl = code == 2
     any_fsmc, all_fsmc, any_bl = bool(is_fsmc.any()), bool(is_fsmc.all()), bool(is_bl.any())
+    is_rob = code == 3
+    any_rob = bool(is_rob.any())
+    cf_on = np.array([command_filter_on(c, law) for c, law in zip(cfgs, law_list)])
+    any_cf = bool(cf_on.any())
 
     dt = float(common["sim.dt"])
     T = float(common["scenario.duration"] if duration is None else duration)
@@ -301,6 +308,13 @@ def run_batch(cfgs: Sequence[Mapping[str, Any]], laws: str | Sequence[str],
     q_d_diff = _Differentiator(P["guidance.diff_omega"])
     s = P["guidance.s0"].copy()
     s_dot = np.zeros(N)
+    cf_om, cf_qmax = P["guidance.cf_omega"], P["guidance.cf_q_max"]
+    cf_rate = P["guidance.cf_rate_max"]
+    cf_neg_qmax, cf_neg_rate = -cf_qmax, -cf_rate
+    cf_qc: np.ndarray | None = None
+    cf_qc_dot = np.zeros(N)
+    cf_xi = np.zeros(N)
+    cf_qd_prev = np.zeros(N)
 
     # --- controller, eq. (24), nominal model
     nm = {k: P[f"nominal.{k}"] for k in COEFFS}
@@ -320,6 +334,11 @@ def run_batch(cfgs: Sequence[Mapping[str, Any]], laws: str | Sequence[str],
     f_sc_u, f_sc_q = P["fuzzy.input_scale_u"], P["fuzzy.input_scale_q"]
     f_rate_u, f_rate_q, f_width = P["fuzzy.rate_u"], P["fuzzy.rate_q"], P["fuzzy.width"]
     e_prev_u = e_prev_q = None
+    L_u, L_q = P["controller.dob_omega_u"], P["controller.dob_omega_q"]
+    Lm_u, Lm_q = L_u * n_m11, L_q * n_m33
+    sig_gain = P["controller.sigma_gain"]
+    dob_pu: np.ndarray | None = None
+    dob_pq = dob_du = dob_dq = dob_last_u = dob_last_q = np.zeros(N)
     d_ku = np.zeros(N)
     d_kq = np.zeros(N)
 
@@ -377,6 +396,20 @@ def run_batch(cfgs: Sequence[Mapping[str, Any]], laws: str | Sequence[str],
             q_d = (nu_los_dot + g_gamma * z_e * U * sin_difference_quotient(nu_e, nu_los)
                    - g_k2 * sigma + alpha_dot + kU_F)  # eq. (18)
             q_d_dot = q_d_diff.update(h, q_d)
+            if any_cf:  # CommandFilter.update
+                q_lim = np.minimum(np.maximum(q_d, cf_neg_qmax), cf_qmax)
+                if cf_qc is None:
+                    cf_qc = q_lim
+                elif h > 0.0:
+                    rate = np.minimum(np.maximum(0.5 * cf_om * (q_lim - cf_qc), cf_neg_rate),
+                                      cf_rate)
+                    cf_xi = cf_xi + h * (cf_qc - cf_qd_prev - g_k2 * cf_xi)
+                    cf_qc, cf_qc_dot = (cf_qc + h * cf_qc_dot,
+                                        cf_qc_dot + h * (2.0 * cf_om * (rate - cf_qc_dot)))
+                cf_qd_prev = q_d
+                q_d = np.where(cf_on, cf_qc, q_d)
+                q_d_dot = np.where(cf_on, cf_qc_dot, q_d_dot)
+                sigma = np.where(cf_on, sigma - cf_xi, sigma)
             sin_a = np.sin(alpha)
             u_d = g_Ud * np.cos(alpha)  # eq. (20)
             u_d_dot = g_neg_Ud * sin_a * alpha_dot
@@ -409,10 +442,28 @@ def run_batch(cfgs: Sequence[Mapping[str, Any]], laws: str | Sequence[str],
             tau_q = (n_neg_m22_m11 * u * w + n_Blcb * st
                      + _damping(nm["d33"], nm["dq2"], nm["dq3"], nzq, q) * q
                      + n_m33 * (q_d_dot - k4 * q_e - sigma / g_gamma - kappa_q * sw_q))
+            if any_rob:  # DynamicsController._robust with its two DisturbanceObservers
+                if dob_pu is None:
+                    dob_pu, dob_pq = -Lm_u * u, -Lm_q * q
+                elif h > 0.0:
+                    dob_pu = dob_pu - h * L_u * (dob_last_u + dob_du)
+                    dob_pq = dob_pq - h * L_q * (dob_last_q + dob_dq)
+                dob_du, dob_dq = dob_pu + Lm_u * u, dob_pq + Lm_q * q
+                f_u = -(n_m22 * w * q + _damping(nm["d11"], nm["du2"], nm["du3"], nzu, u) * u)
+                f_q = -(n_neg_m22_m11 * u * w + n_Blcb * st
+                        + _damping(nm["d33"], nm["dq2"], nm["dq3"], nzq, q) * q)
+                r_u = -f_u + n_m11 * (u_d_dot - (k3 + alpha_dot * np.tan(alpha)) * u_e) - dob_du
+                r_q = -f_q + n_m33 * (q_d_dot - k4 * q_e - sig_gain * sigma) - dob_dq
+                tau_u = np.where(is_rob, r_u, tau_u)
+                tau_q = np.where(is_rob, r_q, tau_q)
             sat_u = (tau_u > umax) | (tau_u < neg_umax)
             sat_q = (tau_q > qmax) | (tau_q < neg_qmax)
             tau_u = np.minimum(np.maximum(tau_u, neg_umax), umax)
             tau_q = np.minimum(np.maximum(tau_q, neg_qmax), qmax)
+            if any_rob:
+                dob_last_u, dob_last_q = tau_u + f_u, tau_q + f_q
+                kappa_u = np.where(is_rob, dob_du / n_m11, kappa_u)
+                kappa_q = np.where(is_rob, dob_dq / n_m33, kappa_q)
 
             # metrics of row k
             s_e = np.hypot(x_e, z_e)

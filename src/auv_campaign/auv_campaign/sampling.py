@@ -6,7 +6,7 @@ A campaign file is YAML::
     base: paper            # the paper's params file, or a path relative to this file
     seed: 2024
     trials: 1000
-    law: both              # smc | fsmc | smc_bl | both (= smc and fsmc on the same draws)
+    law: both              # smc | fsmc | smc_bl | robust | both (= smc and fsmc) | all (+ robust)
     duration: 100.0        # optional, overrides scenario.duration
     overrides:             # optional, fixed dotted parameters for every trial
       controller.tau_q_max: 10000.0
@@ -55,7 +55,8 @@ SAMPLEABLE = tuple(name for name, spec in SCHEMA.items()
                    and name.split(".")[0] in ("plant", "nominal", "disturbance", "initial",
                                               "path", "guidance", "controller", "fuzzy"))
 KEYS = {"name", "base", "seed", "trials", "law", "duration", "overrides", "parameters"}
-LAW_SETS = {"both": ("smc", "fsmc"), **{law: (law,) for law in LAW_CODES}}
+LAW_SETS = {"both": ("smc", "fsmc"), "all": ("smc", "fsmc", "robust"),
+            **{law: (law,) for law in LAW_CODES}}
 
 
 class CampaignError(ConfigError):

@@ -39,7 +39,7 @@ def run_closed_loop(cfg: Mapping[str, object], law: str | None = None,
     reached the end, as sim_node does.
     """
     plant = plant_from_config(cfg)
-    guidance = guidance_from_config(cfg)
+    guidance = guidance_from_config(cfg, law)
     controller = controller_from_config(cfg, law)
     dt = float(cfg["sim.dt"])
     T = float(cfg["scenario.duration"] if duration is None else duration)

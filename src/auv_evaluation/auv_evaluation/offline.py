@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 import yaml
-from auv_common.config import ConfigError, default_config_path, load_params_file
+from auv_common.config import SCHEMA, ConfigError, default_config_path, load_params_file
 from auv_los_guidance.paths import path_from_config
 
 from auv_evaluation.closed_loop import run_closed_loop
@@ -28,8 +28,8 @@ def _parse_value(text: str) -> object:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="auv-offline", description=__doc__)
     ap.add_argument("--config", type=Path, default=None, help="ROS 2 params file")
-    ap.add_argument("--law", choices=("smc", "fsmc", "smc_bl"), default=None)
-    ap.add_argument("--compare", action="store_true", help="run smc and fsmc")
+    ap.add_argument("--law", choices=SCHEMA["controller.law"].choices, default=None)
+    ap.add_argument("--compare", action="store_true", help="run smc, fsmc and robust")
     ap.add_argument("--duration", type=float, default=None, help="override scenario.duration [s]")
     ap.add_argument("--path", choices=("tanh", "line", "sine", "waypoints"), default=None,
                     help="override path.type")
@@ -65,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"auv-offline: {exc}", file=sys.stderr)
         return 2
-    laws = ["smc", "fsmc"] if args.compare else [args.law or str(cfg["controller.law"])]
+    laws = ["smc", "fsmc", "robust"] if args.compare else [args.law or str(cfg["controller.law"])]
     results = []
     for law in laws:
         traj = run_closed_loop(cfg, law)

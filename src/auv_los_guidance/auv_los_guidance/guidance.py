@@ -64,6 +64,49 @@ class CriticallyDampedDifferentiator:
         return self.y, self.y_dot
 
 
+class CommandFilter:
+    """Magnitude- and rate-limited second-order command filter with compensation.
+
+    Farrell, Polycarpou, Sharma & Dong (2009): q_c'' = 2 zeta omega (S_R(omega / (2 zeta)
+    (S_M(q_d) - q_c)) - q_c') with zeta = 1, |q_c| <= q_max (S_M) and |q_c'| <= rate_max
+    (S_R), so the pitch-rate command q_c and its derivative stay within what the pitch torque
+    can follow. The compensation xi' = -k2 xi + (q_c - q_d) carries what the filter withheld;
+    sigma_bar = sigma - xi replaces sigma in eq. (24) (docs/robust_law.md). Explicit Euler at
+    the control rate; the first sample initialises q_c = S_M(q_d), q_c' = 0, xi = 0.
+    """
+
+    def __init__(self, omega: float, q_max: float, rate_max: float, k2: float) -> None:
+        self.omega = omega  # rad/s, natural frequency
+        self.q_max = q_max  # rad/s
+        self.rate_max = rate_max  # rad/s^2
+        self.k2 = k2  # 1/s, eq. (18)
+        self.q_c: float | None = None
+        self.q_c_dot = 0.0
+        self.xi = 0.0  # rad
+        self._q_d = 0.0  # raw command of the last step
+
+    def update(self, h: float, q_d: float) -> tuple[float, float, float]:
+        """(q_c, q_c_dot, xi) after a step of h [s] with the new raw command q_d [rad/s]."""
+        q_lim = max(-self.q_max, min(self.q_max, q_d))  # S_M
+        if self.q_c is None:
+            self.q_c = q_lim
+        elif h > 0.0:
+            q_c, q_c_dot, om = self.q_c, self.q_c_dot, self.omega
+            rate = max(-self.rate_max, min(self.rate_max, 0.5 * om * (q_lim - q_c)))  # S_R
+            self.xi += h * (q_c - self._q_d - self.k2 * self.xi)  # compensation
+            self.q_c = q_c + h * q_c_dot
+            self.q_c_dot = q_c_dot + h * (2.0 * om * (rate - q_c_dot))
+        self._q_d = q_d
+        return self.q_c, self.q_c_dot, self.xi
+
+
+@dataclass(frozen=True)
+class CommandFilterGains:
+    omega: float  # rad/s, guidance.cf_omega
+    q_max: float  # rad/s, guidance.cf_q_max
+    rate_max: float  # rad/s^2, guidance.cf_rate_max
+
+
 @dataclass(frozen=True)
 class GuidanceGains:
     k1: float  # 1/s, along-track gain of eq. (14)
@@ -92,15 +135,16 @@ class GuidanceOutput(NamedTuple):
     alpha_dot: float  # rad/s
     u_d: float  # m/s, eq. (20)
     u_d_dot: float  # m/s^2
-    q_d: float  # rad/s, eq. (18)
+    q_d: float  # rad/s, eq. (18) (command filter: its output q_c)
     q_d_dot: float  # rad/s^2
-    sigma: float  # rad, nu_e - nu_los (fed to eq. (24))
+    sigma: float  # rad, nu_e - nu_los fed to eq. (24) (command filter: sigma - xi)
 
 
 class LosGuidance:
     """Stateful LOS guidance: call :meth:`update` once per control step with the state."""
 
-    def __init__(self, path: Path, gains: GuidanceGains, s0: float) -> None:
+    def __init__(self, path: Path, gains: GuidanceGains, s0: float,
+                 command_filter: CommandFilterGains | None = None) -> None:
         self.path = path
         self.g = gains
         self.s = s0
@@ -108,6 +152,9 @@ class LosGuidance:
         self._t: float | None = None
         self._alpha_diff = CriticallyDampedDifferentiator(gains.diff_omega)
         self._q_d_diff = CriticallyDampedDifferentiator(gains.diff_omega)
+        cf = command_filter
+        self._filter = (None if cf is None else
+                        CommandFilter(cf.omega, cf.q_max, cf.rate_max, gains.k2))
 
     def update(self, t: float, state: Sequence[float]) -> GuidanceOutput:
         """Guidance outputs at time t [s] for state (x, z, theta, u, w, q)."""
@@ -134,7 +181,11 @@ class LosGuidance:
         sigma = nu_e - nu_los
         q_d = (nu_los_dot + g.gamma * z_e * U * sin_difference_quotient(nu_e, nu_los)
                - g.k2 * sigma + alpha_dot + kappa * U_F)  # eq. (18)
-        _, q_d_dot = self._q_d_diff.update(h, q_d)
+        if self._filter is None:
+            _, q_d_dot = self._q_d_diff.update(h, q_d)
+        else:  # command filter: q_d, q_d_dot := q_c, q_c_dot; sigma := sigma_bar
+            q_d, q_d_dot, xi = self._filter.update(h, q_d)
+            sigma = sigma - xi
         U_d = g.U_d
         u_d = U_d * math.cos(alpha)  # eq. (20)
         u_d_dot = -U_d * math.sin(alpha) * alpha_dot
@@ -144,7 +195,19 @@ class LosGuidance:
                               q_d, q_d_dot, sigma)
 
 
-def guidance_from_config(cfg: Mapping[str, object]) -> LosGuidance:
-    """LOS guidance for the path and gains of a validated flat config."""
+def command_filter_on(cfg: Mapping[str, object], law: str | None = None) -> bool:
+    """guidance.command_filter: 'on', 'off', or 'auto' (on for the law 'robust' only)."""
+    mode = str(cfg["guidance.command_filter"])
+    return mode == "on" or (mode == "auto" and (law or str(cfg["controller.law"])) == "robust")
+
+
+def guidance_from_config(cfg: Mapping[str, object], law: str | None = None) -> LosGuidance:
+    """LOS guidance for the path and gains of a validated flat config.
+
+    ``law`` overrides controller.law where guidance.command_filter is 'auto'.
+    """
     g = {k: cfg[f"guidance.{k}"] for k in ("k1", "k2", "delta_z", "gamma", "U_d", "diff_omega")}
-    return LosGuidance(path_from_config(cfg), GuidanceGains(**g), float(cfg["guidance.s0"]))
+    cf = (CommandFilterGains(float(cfg["guidance.cf_omega"]), float(cfg["guidance.cf_q_max"]),
+                             float(cfg["guidance.cf_rate_max"]))
+          if command_filter_on(cfg, law) else None)
+    return LosGuidance(path_from_config(cfg), GuidanceGains(**g), float(cfg["guidance.s0"]), cf)
