@@ -347,7 +347,8 @@ class ProcessRunner:
         deadline = time.monotonic() + timeout
         next_sample = 0.0
         while True:
-            if all(p.poll() is not None for p in procs):
+            exited = [p.poll() is not None for p in procs]  # poll each: the exit time is
+            if all(exited):                                 # when the runner saw it
                 return True
             now = time.monotonic()
             if now >= next_sample:

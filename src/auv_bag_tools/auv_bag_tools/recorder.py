@@ -80,6 +80,7 @@ class RecorderNode(SuiteNode):
                                      lambda data, topic=topic: self.on_raw(topic, data),
                                      ros_io.qos_for(topic, "record"), raw=True)
         self.receiving = False
+        self.sim_seen = False  # a /sim/status writer was matched once
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(flush_period, self.on_flush, clock=self.steady)
         self.get_logger().info(f"recording {len(ros_io.SUITE_TOPICS)} topics to {out}")
@@ -97,6 +98,18 @@ class RecorderNode(SuiteNode):
 
     def on_flush(self) -> None:
         self.bag.flush()
+        self.watch_sim()
+
+    def watch_sim(self) -> None:
+        """A sim that left without a final status reaching us also ends the run."""
+        writers = self.count_publishers(ros_io.TOPIC_STATUS)
+        if writers:
+            self.sim_seen = True
+        elif self.sim_seen and self.done_at is None:
+            self.get_logger().warning("the sim's /sim/status writer left without a final "
+                                      "status: ending the recording")
+            self.done_at = time.monotonic()
+            self.create_timer(self.grace, self.on_grace, clock=self.steady)
 
     def on_grace(self) -> None:
         """``--grace`` s after the run's final status: stop (the bag is closed on the way out)."""

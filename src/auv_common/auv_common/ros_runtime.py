@@ -12,7 +12,6 @@ from typing import Any, Callable, Iterable
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
 from auv_common.config import SCHEMA, ConfigError, validate
@@ -74,7 +73,7 @@ def make_executor(kind: str) -> Any:
 
 
 def _stop_on_signals() -> list[bool]:
-    """SIGINT / SIGTERM set the returned flag instead of shutting rclpy down at once."""
+    """SIGINT / SIGTERM set the returned flag; the main loop sees it within one spin."""
     stop = [False]
 
     def handler(signum: int, frame: object) -> None:
@@ -89,19 +88,18 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
              drain: float = 0.0) -> int:
     """Init rclpy, build the node, spin until it finishes or a signal arrives; exit code.
 
-    ``drain`` > 0 (the recorder): on SIGINT / SIGTERM keep taking messages until none came
-    for 0.1 s, for at most ``drain`` s, so what was in flight when the signal came is kept.
+    SIGINT / SIGTERM never shut rclpy down under a running callback: they set a flag, the
+    loop ends at its next turn (<= 0.1 s) and the node is torn down from the main thread.
+    ``drain`` > 0 (the recorder): after a signal keep taking messages until none came for
+    0.1 s, for at most ``drain`` s, so what was in flight when the signal came is kept.
     """
     args = args if args is not None else sys.argv
-    stop = [False]
-    if drain > 0.0:
-        rclpy.init(args=args, signal_handler_options=rclpy.SignalHandlerOptions.NO)
-        stop = _stop_on_signals()
-    else:
-        rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=rclpy.SignalHandlerOptions.NO)
+    stop = _stop_on_signals()
     node = None
+    kind = os.environ.get(EXECUTOR_ENV, DEFAULT_EXECUTOR)
     try:
-        executor = make_executor(os.environ.get(EXECUTOR_ENV, DEFAULT_EXECUTOR))
+        executor = make_executor(kind)
         node = factory()
     except ConfigError as exc:
         name = os.path.basename(sys.argv[0]) or "auv"
@@ -110,32 +108,22 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         return 2
     executor.add_node(node)
     faulthandler.register(signal.SIGUSR1, all_threads=True)  # a hung node shows its stacks
-    node.get_logger().info(f"ready ({os.environ.get(EXECUTOR_ENV, DEFAULT_EXECUTOR)} executor)")
+    node.get_logger().info(f"ready ({kind} executor)")
     try:
         while rclpy.ok() and not node.finished and not stop[0]:
             executor.spin_once(timeout_sec=0.1)
-        if stop[0]:
+        if stop[0] and drain > 0.0:
             deadline = time.monotonic() + drain
             while (rclpy.ok() and time.monotonic() < deadline
                    and time.monotonic() - node.last_activity < 0.1):
                 executor.spin_once(timeout_sec=0.02)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except Exception:
-        # a signal shut the context down while a callback published ("context is invalid",
-        # RCLError) or while the EventsExecutor dispatched one (RuntimeError from pybind11):
-        # that is a normal stop, not a crash; anything raised while the context is up is one
-        if node.context.ok():
-            raise
+    except ExternalShutdownException:
+        pass  # another part of this process shut the context down: a stop, not a crash
     finally:
         code = node.exit_code
         close = getattr(node, "close", None)
         if close is not None:
-            try:
-                close()
-            except _rclpy.RCLError:
-                if node.context.ok():  # only a signal's shutdown racing close() is benign
-                    raise
+            close()
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()

@@ -26,6 +26,7 @@ from auv_sim_node.plant import plant_from_config
 PARAMS = ("scenario", "sim", "plant", "disturbance", "initial", "path",
           "controller.tau_u_max", "controller.tau_q_max")
 MATCH_SETTLE = 0.5  # s wall between "subscribers matched" and the first state
+STATUS_ACK_WAIT = 0.3  # s wall at most, for the final status's acknowledgement on exit
 
 
 class SimNode(SuiteNode):
@@ -162,11 +163,14 @@ class SimNode(SuiteNode):
             self.publish_state()
 
     def close(self) -> None:
-        """Before exiting, make sure the final state and status reached every subscriber."""
-        if not self.context.ok():
-            return  # SIGINT / SIGTERM already shut the context down: publishers are invalid
-        for pub in (self.pub_state, self.pub_status, self.pub_events):
-            pub.wait_for_all_acked(Duration(seconds=1.0))
+        """Give the final status a moment to be acknowledged before the writers go.
+
+        Fast DDS acknowledges on its heartbeat (seconds), so the wait is capped: the status
+        reaches a local reader in milliseconds, and the recorder also ends the run when this
+        node's writers disappear. An uncapped wait made every exit take >= 1 s.
+        """
+        if self.context.ok():
+            self.pub_status.wait_for_all_acked(Duration(seconds=STATUS_ACK_WAIT))
 
     # -- callbacks -----------------------------------------------------------
     def on_watchdog(self) -> None:
