@@ -89,6 +89,17 @@ def test_mission_over_dds_lockstep_matches_in_process(runner, tmp_path):
     assert traj["s"][-1] >= path_from_config(cfg).length > traj["s"][-2]
     assert f"t = {ref['t'][-1]:.2f} s" in contents.status[-1]
 
+    # auv-evaluate --config: nearest-point errors beside the virtual-target ones
+    from auv_evaluation.evaluate import evaluate_bag
+
+    _, m, _ = evaluate_bag(run.bag, cfg=cfg)
+    near = m["nearest"]
+    assert near["s_e_nearest_minus_target_max"] <= 1e-12  # nearest is never farther
+    assert near["samples_on_target"] > 0.5 * len(traj["t"])
+    # where the target is the nearest point (|x_e| < 1 mm) they agree to second order in x_e
+    assert near["s_e_diff_max_on_target"] < 1e-4
+    assert near["s_e_max_ss"] <= m["s_e_max_ss"] + 1e-12
+
 
 MISSION_KEYS = {"scenario.duration", "scenario.t_ss", "initial.x", "initial.z", "path.type",
                 "path.waypoints.x", "path.waypoints.z", "path.waypoints.radius", "guidance.s0"}

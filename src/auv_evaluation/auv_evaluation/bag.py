@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Mapping
 
 import numpy as np
 from rosbags.highlevel import AnyReader
@@ -30,6 +30,7 @@ TOPIC_EVENTS = "/suite/events"
 
 REQUIRED_TOPICS = (TOPIC_STATE, TOPIC_WRENCH, TOPIC_LOS, TOPIC_REFERENCE, TOPIC_FEEDFORWARD,
                    TOPIC_FRENET_ERROR, TOPIC_VIRTUAL_TARGET)
+GUIDANCE_TOPICS = REQUIRED_TOPICS[2:]  # what only the suite's own bags have
 
 
 class BagError(Exception):
@@ -112,6 +113,9 @@ def decode_block(topic: str, raws: list[bytes]) -> tuple[np.ndarray, np.ndarray]
     return stamps, cols
 
 
+DECODED = (*EXTRACT, TOPIC_STATUS, TOPIC_EVENTS)  # topics whose messages are decoded
+
+
 class BagContents:
     """Everything the evaluation uses from one bag."""
 
@@ -170,19 +174,19 @@ def _reason(exc: Exception) -> str:
     return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
 
 
-def _read_indexed(path: Path, out: BagContents) -> None:
+def _read_indexed(path: Path, out: BagContents, rename: Mapping[str, str]) -> None:
     with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
-        types = {conn.topic: conn.msgtype for conn in reader.connections}
+        types = {rename.get(conn.topic, conn.topic): conn.msgtype for conn in reader.connections}
         for conn, receive_ns, raw in reader.messages():
-            topic = conn.topic
-            if topic == TOPIC_CLOCK:
-                out.count(topic)  # /clock repeats the state stamps: counted, not decoded
+            topic = rename.get(conn.topic, conn.topic)
+            if topic == TOPIC_CLOCK or topic not in DECODED:
+                out.count(topic)  # /clock repeats the state stamps; others are not used
             elif not out.add_raw(topic, receive_ns, raw):
                 out.add(topic, receive_ns, reader.deserialize(raw, conn.msgtype))
         out.decode_buffered(lambda topic, raw: reader.deserialize(raw, types[topic]))
 
 
-def _read_sequential(path: Path, out: BagContents) -> None:
+def _read_sequential(path: Path, out: BagContents, rename: Mapping[str, str]) -> None:
     """Read the .mcap record by record, keeping everything before a damaged tail."""
     from mcap.records import Channel, Message, Schema
     from mcap.stream_reader import StreamReader
@@ -200,9 +204,13 @@ def _read_sequential(path: Path, out: BagContents) -> None:
                 if isinstance(rec, Schema):
                     schemas[rec.id] = rec.name
                 elif isinstance(rec, Channel):
-                    channels[rec.id] = (rec.topic, schemas.get(rec.schema_id, ""))
+                    channels[rec.id] = (rename.get(rec.topic, rec.topic),
+                                        schemas.get(rec.schema_id, ""))
                 elif isinstance(rec, Message) and rec.channel_id in channels:
                     topic, msgtype = channels[rec.channel_id]
+                    if topic not in DECODED:
+                        out.count(topic)
+                        continue
                     out.add(topic, rec.log_time, typestore.deserialize_cdr(rec.data, msgtype))
                     kept += 1
             tail = "complete"
@@ -211,22 +219,26 @@ def _read_sequential(path: Path, out: BagContents) -> None:
     out.recovered = f"read {kept} messages record by record from {files[0].name}; {tail}"
 
 
-def read_bag(path: str | Path, recover: bool = False, require: bool = True) -> BagContents:
+def read_bag(path: str | Path, recover: bool = False, require: bool = True,
+             rename: Mapping[str, str] | None = None) -> BagContents:
     """Decode the suite topics of a bag; raise BagError with a one-line reason.
 
     A folder without metadata.yaml (a recorder that was killed) is read record by
     record, keeping every complete chunk; ``recover=True`` does that for any bag.
-    ``require=False`` accepts a bag without the topics a trajectory needs.
+    ``require=False`` accepts a bag without the topics a trajectory needs. ``rename``
+    maps a bag's own topic names to the suite's (e.g. another stack's odometry topic
+    to /auv/state); topics the evaluation does not use are counted, not decoded.
     """
+    rename = dict(rename or {})
     path = Path(path)
     if not path.exists():
         raise BagError(f"{path}: no such bag")
     out = BagContents(path)
     try:
         if recover or not (path / "metadata.yaml").exists():
-            _read_sequential(path, out)
+            _read_sequential(path, out, rename)
         else:
-            _read_indexed(path, out)
+            _read_indexed(path, out, rename)
     except BagError:
         raise
     except Exception as exc:  # noqa: BLE001 - rosbags raises many types for damaged bags
@@ -236,6 +248,14 @@ def read_bag(path: str | Path, recover: bool = False, require: bool = True) -> B
     if missing and require:
         raise BagError(f"{path}: topic {missing[0]} missing or empty")
     return out
+
+
+def series(contents: BagContents, topic: str) -> tuple[np.ndarray, np.ndarray]:
+    """(stamps ns, values n x k) of one decoded topic, sorted by stamp (one row per stamp)."""
+    table = contents.rows[topic]
+    stamps = sorted(table)
+    values = np.array([table[k] for k in stamps], dtype=float).reshape(len(stamps), -1)
+    return np.array(stamps, dtype=np.int64), values
 
 
 def trajectory(contents: BagContents) -> dict[str, np.ndarray]:

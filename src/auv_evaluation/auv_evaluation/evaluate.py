@@ -1,10 +1,16 @@
-"""auv-evaluate: metrics, the paper's figures and an SMC vs FSMC report from suite bags.
+"""auv-evaluate: metrics, the paper's figures and an SMC vs FSMC report from bags.
 
-usage: auv-evaluate BAG [BAG ...] --out DIR
+usage: auv-evaluate BAG [BAG ...] --out DIR [--config FILE] [--state-topic T] [--wrench-topic T]
 Each bag gives <label>_metrics.json (label = the law recorded in the bag's metadata,
 else the folder name); all bags together give metrics.json, the overlaid figures
 and report.md. A bag that cannot be evaluated ends the tool with exit code 2 and a
 one-line error naming the bag and the problem.
+
+A bag of another stack (only nav_msgs/Odometry state and WrenchStamped wrench, /clock
+optional) is evaluated against the path of --config: errors at the nearest path point,
+tracked along the path; metrics that need the suite's guidance or controller topics are
+listed under ``absent`` with the reason. On the suite's own bags, --config adds the
+nearest-point errors beside the virtual-target ones (``nearest``).
 """
 
 from __future__ import annotations
@@ -13,11 +19,25 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
+import numpy as np
 import yaml
+from auv_common.config import ConfigError, load_params_file
+from auv_los_guidance.paths import path_from_config
 
-from auv_evaluation.bag import BagError, read_bag, stalls, stamp_gaps, trajectory
+from auv_evaluation.against_path import side_by_side, state_wrench_evaluation
+from auv_evaluation.bag import (
+    GUIDANCE_TOPICS,
+    TOPIC_STATE,
+    TOPIC_WRENCH,
+    BagError,
+    read_bag,
+    series,
+    stalls,
+    stamp_gaps,
+    trajectory,
+)
 from auv_evaluation.metrics import compute_metrics, spec_failures
 
 
@@ -31,20 +51,47 @@ def bag_run_info(path: Path) -> dict[str, str]:
     return {k[4:]: v for k, v in custom.items() if k.startswith("auv.")}
 
 
+def _setting(info: Mapping[str, str], cfg: Mapping[str, Any] | None, name: str,
+             default: float) -> float:
+    """A run setting: the bag's metadata, else the config, else the paper's value."""
+    if name in info:
+        return float(info[name])
+    return float(cfg[name]) if cfg is not None else default
+
+
 def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None,
-                 recover: bool = False) -> tuple[str, dict[str, Any], dict]:
-    """(label, metrics + run facts, trajectory) of one bag; raises BagError."""
+                 recover: bool = False, cfg: Mapping[str, Any] | None = None,
+                 rename: Mapping[str, str] | None = None) -> tuple[str, dict[str, Any], dict]:
+    """(label, metrics + run facts, trajectory) of one bag; raises BagError.
+
+    ``cfg`` (a validated flat config) gives the path for bags without the suite's
+    guidance topics and adds the nearest-point errors to the suite's own bags.
+    """
     info = bag_run_info(path)
-    contents = read_bag(path, recover)
-    traj = trajectory(contents)
+    contents = read_bag(path, recover, require=False, rename=rename)
     label = info.get("controller.law", path.name)
-    t_ss = float(info.get("scenario.t_ss", 60.0)) if t_ss is None else t_ss
-    U_d = float(info.get("guidance.U_d", 2.0)) if U_d is None else U_d
+    t_ss = _setting(info, cfg, "scenario.t_ss", 60.0) if t_ss is None else t_ss
+    U_d = _setting(info, cfg, "guidance.U_d", 2.0) if U_d is None else U_d
+    missing = [t for t in (TOPIC_STATE, TOPIC_WRENCH, *GUIDANCE_TOPICS) if not contents.rows[t]]
     try:
-        metrics: dict[str, Any] = compute_metrics(traj, label, t_ss, U_d)
+        if missing and (missing[0] in (TOPIC_STATE, TOPIC_WRENCH) or cfg is None):
+            hint = ("; a bag with only state and wrench needs --config FILE (its path)"
+                    if cfg is None and missing[0] not in (TOPIC_STATE, TOPIC_WRENCH) else
+                    "; --state-topic / --wrench-topic name another stack's topics")
+            raise BagError(f"{path}: topic {missing[0]} missing or empty{hint}")
+        if missing:
+            metrics, traj = _evaluate_state_wrench(contents, cfg, t_ss, U_d, label)
+        else:
+            traj = trajectory(contents)
+            metrics = compute_metrics(traj, label, t_ss, U_d)
+            if cfg is not None:
+                metrics["nearest"] = side_by_side(traj, path_from_config(cfg),
+                                                  float(cfg["guidance.s0"]), t_ss, U_d)
     except ValueError as exc:
         raise BagError(f"{path}: {exc}") from None
-    dt = float(info.get("sim.dt", 0.01))
+    dt = _setting(info, cfg, "sim.dt", 0.01)
+    if "absent" in metrics:  # another stack: its own state period
+        dt = float(np.median(np.diff(traj["t"])))
     metrics["spec_failures"] = spec_failures(metrics)
     metrics["bag"] = str(path)
     metrics["samples"] = int(len(traj["t"]))
@@ -57,6 +104,22 @@ def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None
     return label, metrics, traj
 
 
+def _evaluate_state_wrench(contents, cfg: Mapping[str, Any], t_ss: float, U_d: float,
+                           label: str) -> tuple[dict[str, Any], dict]:
+    """Metrics and trajectory of a bag with state and wrench only, against cfg's path."""
+    st, state = series(contents, TOPIC_STATE)
+    wt, wrench = series(contents, TOPIC_WRENCH)
+    if len(st) < 2:
+        raise ValueError(f"topic {TOPIC_STATE} has {len(st)} distinct stamp(s): header stamps "
+                         "not set?")
+    t0 = int(st[0])  # times from the first state stamp (a stack may stamp wall time)
+    metrics, traj = state_wrench_evaluation((st - t0) * 1e-9, state, (wt - t0) * 1e-9, wrench,
+                                            path_from_config(cfg), float(cfg["guidance.s0"]),
+                                            t_ss, U_d, label)
+    metrics["t0_stamp"] = t0 * 1e-9
+    return metrics, traj
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="auv-evaluate", description=__doc__.splitlines()[0])
     ap.add_argument("bags", nargs="+", type=Path, help="rosbag2 folders")
@@ -65,12 +128,29 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-figures", action="store_true", help="metrics only")
     ap.add_argument("--recover", action="store_true",
                     help="read damaged bags record by record, keeping their intact part")
+    ap.add_argument("--config", type=Path, default=None,
+                    help="ROS 2 params file whose path the run followed (needed for bags "
+                         "with only state and wrench; adds nearest-point errors otherwise)")
+    ap.add_argument("--state-topic", default=TOPIC_STATE,
+                    help="nav_msgs/Odometry topic of the vehicle state")
+    ap.add_argument("--wrench-topic", default=TOPIC_WRENCH,
+                    help="geometry_msgs/WrenchStamped topic (force.x = tau_u, torque.y = tau_q)")
     args = ap.parse_args(argv)
+    rename = {args.state_topic: TOPIC_STATE, args.wrench_topic: TOPIC_WRENCH}
+    cfg = None
+    if args.config is not None:
+        try:
+            cfg = load_params_file(args.config)
+            path_from_config(cfg)
+        except ConfigError as exc:
+            print(f"auv-evaluate: {exc}", file=sys.stderr)
+            return 2
     runs: dict[str, dict] = {}
     all_metrics: list[dict[str, Any]] = []
     try:
         for path in args.bags:
-            label, metrics, traj = evaluate_bag(path, args.t_ss, recover=args.recover)
+            label, metrics, traj = evaluate_bag(path, args.t_ss, recover=args.recover, cfg=cfg,
+                                                rename=rename)
             while label in runs:
                 label += "'"
             metrics["law"] = label
@@ -87,22 +167,22 @@ def main(argv: list[str] | None = None) -> int:
         from auv_evaluation.figures import make_figures
         from auv_evaluation.report import write_report
 
-        figures = make_figures(runs, args.out, _U_d(args.bags[0]))
+        U_d = _setting(bag_run_info(args.bags[0]), cfg, "guidance.U_d", 2.0)
+        figures = make_figures(runs, args.out, U_d)
         notes = [f"{m['law']}: {m['bag']}, {m['samples']} samples to t = {m['t_end']:.2f} s, "
                  f"final status '{m['final_status']}', {m['events']} fault events, "
                  f"{len(m['gaps'])} gaps" + (f" {m['gaps']}" if m["gaps"] else "")
                  + (f", stalls (t, wall s) {m['stalls']}" if m["stalls"] else "")
                  + (f"; recovered: {m['recovered']}" if m["recovered"] else "")
+                 + ("; s_e at the nearest path point; absent: "
+                    + "; ".join(f"{k} ({v})" for k, v in m["absent"].items())
+                    if "absent" in m else "")
                  for m in all_metrics]
         report = write_report(all_metrics, figures, args.out / "report.md",
                               "SMC vs FSMC: variable-depth path following over DDS", notes)
         print(f"report: {report}")
     print(json.dumps(all_metrics, indent=2))
     return 0
-
-
-def _U_d(path: Path) -> float:
-    return float(bag_run_info(path).get("guidance.U_d", 2.0))
 
 
 if __name__ == "__main__":

@@ -35,6 +35,7 @@ OTHER_COLORS = ("tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:olive
 DRAW_RANK = {"smc": 0, "fsmc": 2}  # unknown labels rank 1: between SMC and FSMC
 FILES = ("fig5_path.png", "fig6_errors.png", "fig7_speeds.png", "fig8_alpha.png",
          "fig9_inputs.png", "fig10_gains.png")
+NEEDS = ((), (), (), ("alpha_dot",), (), ("kappa_u", "kappa_q"))  # columns beyond the state's
 
 
 def _col(name: str) -> Callable[[Trajectory], np.ndarray]:
@@ -199,6 +200,8 @@ def make_figures(runs: Mapping[str, Mapping[str, np.ndarray]], out_dir: Path, U_
                  *, t_zoom: float | None = 60.0, workers: int | None = None) -> list[Path]:
     """Write Figs 5-10 for the runs (label -> trajectory) into out_dir; return the PNG paths.
 
+    Figures whose columns (:data:`NEEDS`) some run lacks are not drawn.
+
     ``t_zoom``: start of the right-hand zoom column of the time plots (None: no zoom).
     ``workers``: processes rendering the figures (default: up to 2, one per core).
     """
@@ -236,6 +239,11 @@ def make_figures(runs: Mapping[str, Mapping[str, np.ndarray]], out_dir: Path, U_
         ], "Switching gains $\\kappa_u$, $\\kappa_q$ (fixed for SMC, fuzzy-tuned for FSMC)",
             f10, None),
     ]
+    paths = [f5, f6, f7, f8, f9, f10]
+    # a run without the suite's guidance / controller topics (another stack's bag) has no
+    # alpha_dot or kappa: Figs 8 and 10 are left out rather than drawn from nothing
+    keep = [i for i, needs in enumerate(NEEDS)
+            if all(c in tr for _, tr, _ in ordered for c in needs)]
     with rc_context(RC):
-        run_jobs(jobs, workers)
-    return [f5, f6, f7, f8, f9, f10]
+        run_jobs([jobs[i] for i in keep], workers)
+    return [paths[i] for i in keep]
