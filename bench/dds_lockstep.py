@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 from bench.common import DdsSession, first_time, log_times
 
@@ -43,8 +44,12 @@ class SuiteRun:
 
 
 def run_suite(workdir: Path, duration: float, law: str = "fsmc", record: Path | None = None,
-              name: str = "suite", timeout: float | None = None) -> SuiteRun:
-    """One lockstep run of ``duration`` simulated seconds (optionally recorded)."""
+              name: str = "suite", timeout: float | None = None,
+              before_sim: Callable[[DdsSession, dict], int] | None = None) -> SuiteRun:
+    """One lockstep run of ``duration`` simulated seconds (optionally recorded).
+
+    ``before_sim(session, params)`` starts more processes (bench/live.py) and returns how
+    many more /auv/state readers the sim must wait for."""
     steps = int(round(duration / DT))
     timeout = timeout if timeout is not None else 60.0 + duration * 1.5
     params = {"scenario.duration": float(duration), "controller.law": law}
@@ -52,10 +57,12 @@ def run_suite(workdir: Path, duration: float, law: str = "fsmc", record: Path | 
         nodes = {}
         if record is not None:
             nodes["recorder"] = ses.node("recorder", params, pre_args=["--out", str(record)])
+        extra = before_sim(ses, params) if before_sim is not None else 0
         nodes["guidance"] = ses.node("los_guidance_node", params)
         nodes["controller"] = ses.node("fsmc_controller_node", params)
         nodes["sim"] = ses.node("sim_node", {**params,
-                                             "sim.wait_subscribers": 3 if record else 2})
+                                             "sim.wait_subscribers":
+                                                 (3 if record else 2) + extra})
         sim = nodes["sim"]
         finished = ses.wait(sim, timeout)
         if record is not None and finished:

@@ -4,7 +4,9 @@
 2. the bare DDS ring (the floor) against the real lockstep suite, and overhead variants;
 3. scaling of 10 s / 100 s / 1000 s runs, in-process and over DDS, with peak RSS per node;
 4. recorder throughput (lossless msg/s, against the SingleThreadedExecutor in the same run)
-   and the evaluator's time for the 100 s bag.
+   and the evaluator's time for the 100 s bag;
+5. the live view (issue 13): lockstep with scene_node + live_bridge + one Foxglove client
+   against the suite alone, interleaved (its own section of docs/benchmarks.md).
 
 Every figure is a median of repeated runs (the spread is printed); every ratio is against a
 baseline measured in this run. ``--quick`` runs tiny sizes to check that everything works
@@ -26,7 +28,7 @@ from pathlib import Path
 if __package__ in (None, ""):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bench import bag_io, dds_lockstep, dds_ring, step_cost  # noqa: E402
+from bench import bag_io, dds_lockstep, dds_ring, live, step_cost  # noqa: E402
 from bench.common import (  # noqa: E402
     ROOT,
     Results,
@@ -46,6 +48,7 @@ from bench.common import (  # noqa: E402
 HEADING = "## Suite (issue 6)"
 S1, S2, S3, S4 = ("1. In-process step cost", "2. DDS floor and lockstep",
                   "3. Scaling with run length", "4. Bags")
+LIVE_HEADING, S5 = "## Live view (issue 13)", "5. Live view: lockstep with a Foxglove client"
 
 
 @dataclass(frozen=True)
@@ -64,13 +67,16 @@ class Sizes:
     flood_rates: tuple[float, ...]  # msg/s
     flood_seconds: float
     eval_repeats: int
+    live_duration: float = 20.0  # s per lockstep run of the live comparison
+    live_repeats: int = 3
 
 
 FULL = Sizes(100.0, 5, 20000, 5, 10000, 3, 20.0, 3, True,
              ((10.0, 5), (100.0, 5), (1000.0, 3)), ((10.0, 3), (100.0, 2), (1000.0, 1)),
              (5000.0, 10000.0, 15000.0, 20000.0, 30000.0), 2.0, 3)
 QUICK = Sizes(2.0, 2, 500, 2, 500, 1, 2.0, 1, False,
-              ((1.0, 1), (2.0, 1)), ((1.0, 1), (2.0, 1)), (2000.0,), 0.25, 1)
+              ((1.0, 1), (2.0, 1)), ((1.0, 1), (2.0, 1)), (2000.0,), 0.25, 1,
+              live_duration=2.0, live_repeats=1)
 
 
 def _ok(quick: bool, cond: bool) -> bool | None:
@@ -292,12 +298,38 @@ def bench_bags(res: Results, z: Sizes, quick: bool, work: Path, bag: Path | None
     res.add(S4, "  the same with --no-figures", median(no_fig), "s", noise=spread(no_fig))
 
 
+# ------------------------------------------------------------------ 5. live view
+
+
+def bench_live(res: Results, z: Sizes, quick: bool, work: Path) -> None:
+    log(f"\n== {S5}")
+    sets = []
+    for i in range(z.live_repeats):  # interleaved: drift hits all three alike
+        runs = live.run_pair(work, z.live_duration, i)
+        sets.append(runs)
+        log("  " + ", ".join(f"{k} RTF {r.rtf:.2f}" for k, r in runs.items()))
+    for key, label in (("alone", "baseline: lockstep suite alone"),
+                       ("layout", "with scene_node + live_bridge + 1 client showing the layout"),
+                       ("all", "  the same, the client subscribed to every channel")):
+        rtf = [s[key].rtf for s in sets]
+        res.add(S5, f"{label}: real-time factor", median(rtf), "x real time",
+                noise=spread(rtf))
+    for key, target in (("layout", ">= 0.9"), ("all", "")):
+        ratio = [s[key].rtf / s["alone"].rtf for s in sets]
+        res.add(S5, f"ratio RTF with the live view ({key} topics) / alone (per set)",
+                median(ratio), "x", target=target, noise=spread(ratio),
+                ok=_ok(quick, median(ratio) >= 0.9) if target else None)
+    res.note(S5, "layout topics: " + ", ".join(live.layout_topics()))
+    res.raw["live"] = [{k: r.rtf for k, r in s.items()} for s in sets]
+
+
 # ------------------------------------------------------------------ report
 
 
-def markdown(res: Results, quick: bool, command: str, wall_s: float) -> str:
+def markdown(res: Results, quick: bool, command: str, wall_s: float,
+             heading: str = HEADING, sections: tuple[str, ...] = (S1, S2, S3, S4)) -> str:
     info = machine_info()
-    lines = [HEADING, "",
+    lines = [heading, "",
              f"Measured {dt.datetime.now().strftime('%Y-%m-%d %H:%M')} on {info['nproc']}-core "
              f"{info['cpu']}, {info['memory']}, Linux {info['kernel']}, Python "
              f"{info['python']}, rclpy {info['rclpy']}, {info['rmw']}, commit "
@@ -310,7 +342,7 @@ def markdown(res: Results, quick: bool, command: str, wall_s: float) -> str:
              "hours apart, ratios much less.", ""]
     if quick:
         lines += ["**--quick run: tiny sizes, figures not meaningful, targets not judged.**", ""]
-    for section in (S1, S2, S3, S4):
+    for section in sections:
         figs = [f for f in res.figures if f.section == section]
         if not figs:
             continue
@@ -336,8 +368,8 @@ def main(argv: list[str] | None = None) -> int:
                          "none for --quick)")
     ap.add_argument("--json", type=Path, default=None, help="also dump every raw figure here")
     ap.add_argument("--keep", type=Path, default=None, help="keep the work folder here")
-    ap.add_argument("--only", nargs="+", choices=("step", "dds", "scaling", "bags"),
-                    default=("step", "dds", "scaling", "bags"))
+    ap.add_argument("--only", nargs="+", choices=("step", "dds", "scaling", "bags", "live"),
+                    default=("step", "dds", "scaling", "bags", "live"))
     args = ap.parse_args(argv)
     z = QUICK if args.quick else FULL
     md = args.md if args.md is not None else (None if args.quick else
@@ -356,6 +388,8 @@ def main(argv: list[str] | None = None) -> int:
             rtf = next((f.value for f in res.figures if f.label == "lockstep real-time factor"),
                        None)
             bench_bags(res, z, args.quick, work, bag, rtf)
+        if "live" in args.only:
+            bench_live(res, z, args.quick, work)
     finally:
         if args.keep is None:
             remove_tree(work)
@@ -363,9 +397,14 @@ def main(argv: list[str] | None = None) -> int:
     missed = [f.label for f in res.figures if f.passed is False]
     log("targets missed: " + ("; ".join(missed) if missed else "none"))
     command = "./scripts/bench.sh" + (" --quick" if args.quick else "") + (
-        f" --only {' '.join(args.only)}" if len(args.only) < 4 else "")
+        f" --only {' '.join(args.only)}" if len(args.only) < 5 else "")
     if md is not None:
-        write_section(md, HEADING, markdown(res, args.quick, command, time.monotonic() - t0))
+        wall = time.monotonic() - t0
+        if set(args.only) - {"live"}:
+            write_section(md, HEADING, markdown(res, args.quick, command, wall))
+        if "live" in args.only:
+            write_section(md, LIVE_HEADING, markdown(res, args.quick, command, wall,
+                                                     LIVE_HEADING, (S5,)))
         log(f"bench: wrote {md}")
     if args.json is not None:
         res.dump(args.json)

@@ -17,6 +17,7 @@ import re
 import socket
 import struct
 import threading
+from pathlib import Path
 
 import pytest
 import websockets
@@ -30,6 +31,28 @@ SUBPROTOCOLS = ("foxglove.sdk.v1", "foxglove.websocket.v1")
 URL_RE = re.compile(r"live view: (ws://[\d.]+:\d+)")
 SCENE_TOPICS = ("/scene/path", "/scene/markers", "/scene/errors")
 TIMEOUT = 120.0  # s, failure bound only: every wait below ends on an observed event
+LAYOUT = Path(__file__).resolve().parents[1] / "docs" / "foxglove" / "auv_live.json"
+
+
+def layout_topics() -> list[str]:
+    """The topics the shipped Foxglove layout shows (3D panel topics, plot message paths)."""
+    doc = json.loads(LAYOUT.read_text())
+    topics = []
+    for panel_id, panel in doc["configById"].items():
+        if panel_id.startswith("3D!"):
+            topics += list(panel["topics"])
+        elif panel_id.startswith("Plot!"):
+            topics += [p["value"].split(".")[0] for p in panel["paths"]]
+    return list(dict.fromkeys(topics))
+
+
+def test_layout_shows_suite_topics_in_world_ned() -> None:
+    from auv_common.ros_io import SUITE_TOPICS
+
+    doc = json.loads(LAYOUT.read_text())
+    assert doc["configById"]["3D!auvscene"]["followTf"] == "world_ned"
+    assert {"/scene/path", "/scene/markers", "/scene/errors", "/cmd/wrench",
+            "/controller/gains"} <= set(layout_topics()) <= set(SUITE_TOPICS)
 
 
 def live_params(**over) -> dict:
@@ -281,10 +304,10 @@ def check_scene(cfg: dict, contents: dict) -> None:
 
 
 def test_a_client_that_never_reads_does_not_stall_the_run(runner: DdsRunner) -> None:
-    """Same run twice, bridge up: without a client, then with a client subscribed to every
-    channel that never reads. The second run completes at a real-time factor >= 0.9x the
-    first (each judged by the sim's own loop time), and the bridge dropped messages rather
-    than holding the suite."""
+    """Same run twice, bridge up: without a client, then with a client subscribed to what
+    the layout shows (full-rate wrench and gains, the scene) that never reads. The second
+    run completes at a real-time factor >= 0.9x the first (each judged by the sim's own
+    loop time): the bridge drops for the frozen client instead of holding the suite."""
     from auv_common.ros_io import SUITE_TOPICS
 
     duration = 10.0
@@ -296,10 +319,11 @@ def test_a_client_that_never_reads_does_not_stall_the_run(runner: DdsRunner) -> 
         client = None
         if label == "frozen client":
             client = Client(url, read=False)
-            client.subscribe(list(SUITE_TOPICS), expect=len(SUITE_TOPICS))
+            client.subscribe(layout_topics(), expect=len(SUITE_TOPICS))
+            served = f"serving {sorted(layout_topics())}"
+            assert runner.wait_for_text(bridge, served, 30.0), runner.logs()
         try:
-            # scene_node, and the bridge while the frozen client wants /auv/state
-            procs = lockstep(runner, params, extra_subscribers=1 + (client is not None))
+            procs = lockstep(runner, params, extra_subscribers=1)  # scene_node
             walls[label] = loop_wall(procs[2])
             runner.stop(procs[:2])
         finally:

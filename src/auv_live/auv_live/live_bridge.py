@@ -56,6 +56,7 @@ class LiveBridge(SuiteNode):
             self.subs[topic] = self.create_subscription(
                 self.types[topic], topic, lambda data, log=log: log(data, log_time=time.time_ns()),
                 ros_io.qos_for(topic, "subscribe"), raw=True)
+        self.get_logger().info(f"serving {sorted(self.subs)}")
 
     def close(self) -> None:
         self.server.stop()
