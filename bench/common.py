@@ -1,42 +1,41 @@
-"""Shared pieces of the benchmarks: statistics, figures with targets, machine facts, and a
-process manager for DDS runs that always stops what it started.
+"""Shared pieces of the benchmarks: statistics, figures with targets, machine facts.
 
-Every DDS run gets its own ROS_DOMAIN_ID (70..89, locked with the same per-domain ``flock``
-files the DDS tests use, so concurrent test sessions stay off it) and its own ROS_LOG_DIR
-in a temporary folder. Processes start in their own session; :meth:`DdsSession.close`
-sends SIGINT, SIGKILL after a grace period, and runs ``fastdds shm clean`` if anything had
-to be killed (SPEC §7). Child processes are reaped with ``os.wait4`` so their peak RSS
-(``ru_maxrss``) is known even after they exit.
+DDS runs use :class:`DdsSession`, the suite's one process runner
+(:mod:`devtools.processes`) on the benchmarks' own domain range: every process in its own
+session, reaped with ``wait4`` (peak RSS, CPU), always stopped, ``fastdds shm clean`` after
+a kill.
 """
 
 from __future__ import annotations
 
-import fcntl
 import json
 import math
 import os
 import platform
 import re
 import shutil
-import signal
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
-ROOT = Path(__file__).resolve().parents[1]
-VENV_BIN = ROOT / ".venv" / "bin"
-PYTHON = VENV_BIN / "python"
-CONFIG = ROOT / "src" / "auv_bringup" / "config" / "paper_scenario.yaml"
-DOMAIN_RANGE = (70, 89)  # inclusive, see module doc
-DOMAIN_LOCK_DIR = Path(tempfile.gettempdir()) / "auv_dds_test_domains"  # shared with tests
-KILL_GRACE = 5.0  # s between SIGINT and SIGKILL
-
+from devtools.processes import (  # noqa: F401  (re-exported for the bench modules)
+    CONFIG,
+    PYTHON,
+    ROOT,
+    VENV_BIN,
+    DomainPool,
+    Proc,
+    ProcessRunner,
+    first_time,
+    log_lines,
+    shm_clean,
+)
 
 # ------------------------------------------------------------------ statistics
 
@@ -192,263 +191,29 @@ def git_revision() -> str:
         return "unknown"
 
 
-# ------------------------------------------------------------------ ROS domains
-
-_domain_fds: dict[int, int] = {}
-
-
-def allocate_domain() -> int:
-    """A free ROS_DOMAIN_ID in DOMAIN_RANGE, locked until :func:`release_domain`."""
-    DOMAIN_LOCK_DIR.mkdir(exist_ok=True)
-    lo, hi = DOMAIN_RANGE
-    span = hi - lo + 1
-    base = os.getpid() % span
-    for i in range(span):
-        domain = lo + (base + i) % span
-        if domain in _domain_fds:
-            continue
-        fd = os.open(DOMAIN_LOCK_DIR / f"{domain}.lock", os.O_CREAT | os.O_RDWR, 0o666)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            os.close(fd)
-            continue
-        _domain_fds[domain] = fd
-        return domain
-    raise RuntimeError(f"no free ROS domain in {lo}..{hi}")
-
-
-def release_domain(domain: int) -> None:
-    fd = _domain_fds.pop(domain, None)
-    if fd is not None:
-        os.close(fd)
-
-
 # ------------------------------------------------------------------ processes
 
-
-def _status_kb(pid: int, key: str) -> int | None:
-    try:
-        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-            if line.startswith(key + ":"):
-                return int(line.split()[1])
-    except (OSError, ValueError):
-        return None
-    return None
-
-
-@dataclass
-class Proc:
-    name: str
-    argv: list[str]
-    popen: subprocess.Popen
-    out_path: Path
-    err_path: Path
-    t_start: float
-    t_end: float | None = None
-    rc: int | None = None
-    maxrss_kb: int | None = None  # ru_maxrss of the reaped process
-    cpu_s: float | None = None  # user + system CPU of the reaped process
-    rss_samples: list[tuple[float, int]] = field(default_factory=list)  # (s since start, kB)
-    killed: bool = False
-
-    @property
-    def pid(self) -> int:
-        return self.popen.pid
-
-    def poll(self) -> int | None:
-        """Reap without blocking (wait4 keeps the child's rusage); rc or None."""
-        if self.rc is not None:
-            return self.rc
-        try:
-            pid, status, ru = os.wait4(self.pid, os.WNOHANG)
-        except ChildProcessError:
-            self.rc = self.popen.returncode if self.popen.returncode is not None else -1
-            self.t_end = time.monotonic()
-            return self.rc
-        if pid == 0:
-            return None
-        self.t_end = time.monotonic()
-        self.rc = os.waitstatus_to_exitcode(status)
-        self.popen.returncode = self.rc
-        self.maxrss_kb = ru.ru_maxrss
-        self.cpu_s = ru.ru_utime + ru.ru_stime
-        return self.rc
-
-    @property
-    def running(self) -> bool:
-        return self.poll() is None
-
-    @property
-    def wall(self) -> float:
-        return (self.t_end if self.t_end is not None else time.monotonic()) - self.t_start
-
-    def sample_rss(self) -> None:
-        if self.rc is None:
-            kb = _status_kb(self.pid, "VmRSS")
-            if kb is not None:
-                self.rss_samples.append((time.monotonic() - self.t_start, kb))
-
-    @property
-    def peak_rss_mb(self) -> float:
-        if self.maxrss_kb is not None:
-            return self.maxrss_kb / 1024.0
-        kb = max((k for _, k in self.rss_samples), default=None)
-        return math.nan if kb is None else kb / 1024.0
-
-    def stderr(self) -> str:
-        try:
-            return self.err_path.read_text(errors="replace")
-        except OSError:
-            return ""
-
-    def stdout(self) -> str:
-        try:
-            return self.out_path.read_text(errors="replace")
-        except OSError:
-            return ""
-
-    def tail(self, n: int = 15) -> str:
-        lines = (self.stderr() + self.stdout()).splitlines()[-n:]
-        return f"--- {self.name} (rc={self.rc}):\n    " + "\n    ".join(lines)
-
-
-class DdsSession:
-    """Processes on one private ROS domain; use as a context manager (always stops all)."""
-
-    def __init__(self, workdir: Path, name: str) -> None:
-        self.workdir = Path(workdir) / name
-        self.workdir.mkdir(parents=True, exist_ok=True)
-        self.domain = allocate_domain()
-        log_dir = self.workdir / "ros_log"
-        log_dir.mkdir(exist_ok=True)
-        self.env = dict(os.environ)
-        self.env.update({"ROS_DOMAIN_ID": str(self.domain), "ROS_LOG_DIR": str(log_dir),
-                         "PYTHONUNBUFFERED": "1", "RCUTILS_COLORIZED_OUTPUT": "0"})
-        self.procs: list[Proc] = []
-
-    def __enter__(self) -> DdsSession:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def start(self, name: str, argv: Sequence[str | os.PathLike],
-              env: Mapping[str, str] | None = None) -> Proc:
-        stem = f"{len(self.procs):02d}_{name}"
-        out_path, err_path = self.workdir / f"{stem}.out", self.workdir / f"{stem}.err"
-        full_env = dict(self.env)
-        full_env.update(env or {})
-        argv = [str(a) for a in argv]
-        with open(out_path, "wb") as out, open(err_path, "wb") as err:
-            popen = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=out, stderr=err,
-                                     env=full_env, start_new_session=True)
-        proc = Proc(name, argv, popen, out_path, err_path, time.monotonic())
-        self.procs.append(proc)
-        return proc
-
-    def node(self, exe: str, params: Mapping[str, object] | None = None,
-             pre_args: Sequence[str] = (), name: str | None = None) -> Proc:
-        """A suite console script with the paper config and ``-p name:=value`` overrides."""
-        argv: list[str] = [str(VENV_BIN / exe), *pre_args, "--ros-args", "--params-file",
-                           str(CONFIG)]
-        for k, v in (params or {}).items():
-            argv += ["-p", f"{k}:={_param_text(v)}"]
-        return self.start(name or exe, argv)
-
-    def wait(self, procs: Proc | Iterable[Proc], timeout: float,
-             sample_every: float = 1.0) -> bool:
-        """Until every proc exited (True) or timeout (False); samples RSS meanwhile."""
-        procs = [procs] if isinstance(procs, Proc) else list(procs)
-        deadline = time.monotonic() + timeout
-        next_sample = 0.0
-        while True:
-            if all(p.poll() is not None for p in procs):
-                return True
-            now = time.monotonic()
-            if now >= next_sample:
-                for p in self.procs:
-                    p.sample_rss()
-                next_sample = now + sample_every
-            if now >= deadline:
-                return False
-            time.sleep(0.02)
-
-    def stop(self, procs: Iterable[Proc] | None = None, grace: float = KILL_GRACE) -> None:
-        """SIGINT each live proc, SIGKILL after ``grace`` s, shm clean after any kill."""
-        procs = list(self.procs if procs is None else procs)
-        for p in procs:
-            if p.poll() is None:
-                _signal(p, signal.SIGINT)
-        self.wait(procs, grace, sample_every=math.inf)
-        killed = False
-        for p in procs:
-            if p.poll() is None:
-                _signal(p, signal.SIGKILL)
-                p.killed = killed = True
-        if killed:
-            self.wait(procs, 5.0, sample_every=math.inf)
-            shm_clean(self.env)
-
-    def close(self) -> None:
-        try:
-            self.stop()
-        finally:
-            release_domain(self.domain)
-
-    def logs(self) -> str:
-        return f"[ROS_DOMAIN_ID={self.domain}, {self.workdir}]\n" + "\n".join(
-            p.tail() for p in self.procs)
-
-
-def _signal(p: Proc, sig: int) -> None:
-    try:
-        os.killpg(p.pid, sig)  # session leader: pgid == pid
-    except ProcessLookupError:
-        pass
-
-
-def _param_text(value: object) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)
-    return str(value)
-
-
-def shm_clean(env: Mapping[str, str] | None = None) -> None:
-    """``fastdds shm clean``: remove segments a SIGKILL left in /dev/shm (errors ignored)."""
-    exe = VENV_BIN / "fastdds"
-    if not exe.exists():
-        return
-    try:
-        subprocess.run([str(exe), "shm", "clean"], env=dict(env or os.environ),
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=30,
-                       check=False)
-    except (OSError, subprocess.SubprocessError):
-        pass
-
-
-# ------------------------------------------------------------------ ROS log lines
-
-_LOG_LINE = re.compile(r"\[(?P<sev>[A-Z]+)\] \[(?P<t>\d+\.\d+)\] \[(?P<node>[^\]]+)\]: (?P<msg>.*)")
+BENCH_DOMAINS = DomainPool(70, 89)  # a sub-range of the tests' pool, locked the same way
 
 
 def log_times(text: str, node: str) -> list[tuple[float, str]]:
     """(wall time [s], message) of each console log line of ``node`` in a process's stderr."""
-    out = []
-    for line in text.splitlines():
-        m = _LOG_LINE.search(line)
-        if m and m.group("node") == node:
-            out.append((float(m.group("t")), m.group("msg")))
-    return out
+    return log_lines(text, node)
 
 
-def first_time(lines: list[tuple[float, str]], *needles: str) -> float | None:
-    for t, msg in lines:
-        if any(n in msg for n in needles):
-            return t
-    return None
+class DdsSession(ProcessRunner):
+    """Processes on one private ROS domain (70..89); a context manager that stops them all.
+
+    The runner itself is :class:`devtools.processes.ProcessRunner`, shared with the tests.
+    """
+
+    def __init__(self, workdir: Path, name: str) -> None:
+        super().__init__(Path(workdir) / name, pool=BENCH_DOMAINS)
+
+    def wait(self, procs: Proc | Iterable[Proc], timeout: float,
+             sample_every: float = 1.0) -> bool:
+        """Until every proc exited (True) or timeout (False); samples RSS meanwhile."""
+        return super().wait(procs, timeout, sample_every)
 
 
 # ------------------------------------------------------------------ misc

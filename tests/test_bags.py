@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import os
 import shutil
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -19,38 +17,23 @@ from rosbags.typesys import Stores, get_typestore
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 CONFIG = ROOT / "src" / "auv_bringup" / "config" / "paper_scenario.yaml"
-DOMAIN = 60 + os.getpid() % 30  # this module's ROS_DOMAIN_ID (test_dds uses others)
-
-
-def _env(tmp: Path, domain: int) -> dict[str, str]:
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_LOG_DIR=str(tmp / "log"))
-    env["PATH"] = f"{BIN}:{env.get('PATH', '')}"
-    return env
-
-
-def _stop(procs: list[subprocess.Popen]) -> None:
-    for p in procs:
-        if p.poll() is None:
-            os.killpg(p.pid, signal.SIGINT)
-    deadline = time.monotonic() + 5
-    for p in procs:
-        try:
-            p.wait(max(0.1, deadline - time.monotonic()))
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait()
-            subprocess.run([str(BIN / "fastdds"), "shm", "clean"], capture_output=True)
 
 
 @pytest.fixture(scope="module")
 def good_bag(tmp_path_factory) -> Path:
-    """A 5 s lockstep FSMC run recorded through run_nodes.sh."""
+    """A 5 s lockstep FSMC run recorded through run_nodes.sh (on a domain of its own)."""
+    from dds_helpers import RUN_NODES, DdsRunner
+
     tmp = tmp_path_factory.mktemp("bag")
     bag = tmp / "fsmc"
-    r = subprocess.run([str(ROOT / "scripts" / "run_nodes.sh"), "--law", "fsmc", "--duration", "5",
-                        "--record", str(bag)], env=_env(tmp, DOMAIN), capture_output=True,
-                       text=True, timeout=120)
-    assert r.returncode == 0, r.stderr[-2000:]
+    runner = DdsRunner(tmp / "run")
+    try:
+        script = runner.start("run_nodes", [RUN_NODES, "--law", "fsmc", "--duration", "5",
+                                            "--record", bag])
+        assert runner.wait(script, 120) and script.rc == 0, runner.logs()
+    finally:
+        left = runner.close()
+    assert not left, left
     return bag
 
 
@@ -112,19 +95,15 @@ def test_bag_missing_a_topic_is_named(good_bag: Path, tmp_path: Path) -> None:
     _assert_one_line_error(_evaluate(bag, tmp_path / "out"), "/cmd/wrench")
 
 
-def test_replay_to_recorder_round_trip_keeps_every_message(good_bag: Path, tmp_path: Path) -> None:
+def test_replay_to_recorder_round_trip_keeps_every_message(good_bag: Path, tmp_path: Path,
+                                                          runner) -> None:
     copy = tmp_path / "copy"
-    env = _env(tmp_path, DOMAIN + 1)
-    kw = dict(env=env, start_new_session=True, stderr=subprocess.PIPE, text=True)
-    rec = subprocess.Popen([str(BIN / "recorder"), "--out", str(copy), "--ros-args",
-                            "--params-file", str(CONFIG)], **kw)
-    rep = subprocess.Popen([str(BIN / "auv-replay"), str(good_bag), "--rate", "1",
-                            "--wait-subscribers", "1"], **kw)
-    try:
-        assert rep.wait(60) == 0, rep.stderr.read()
-        assert rec.wait(30) == 0, rec.stderr.read()  # ends itself after the replayed "done"
-    finally:
-        _stop([rec, rep])
+    rec = runner.start("recorder", [BIN / "recorder", "--out", copy, "--ros-args",
+                                    "--params-file", CONFIG])
+    rep = runner.start("replay", [BIN / "auv-replay", good_bag, "--rate", "1",
+                                  "--wait-subscribers", "1"])
+    assert runner.wait(rep, 60) and rep.rc == 0, runner.logs()
+    assert runner.wait(rec, 30) and rec.rc == 0, runner.logs()  # ends after the replayed "done"
     a, b = read_bag(good_bag), read_bag(copy)
     assert b.counts == a.counts
     for topic in a.rows:
@@ -132,9 +111,10 @@ def test_replay_to_recorder_round_trip_keeps_every_message(good_bag: Path, tmp_p
     assert b.status == a.status
 
 
-def test_replay_rejects_unknown_topic(good_bag: Path, tmp_path: Path) -> None:
+def test_replay_rejects_unknown_topic(good_bag: Path, runner) -> None:
     r = subprocess.run([str(BIN / "auv-replay"), str(good_bag), "--topics", "/not/recorded"],
-                       env=_env(tmp_path, DOMAIN + 2), capture_output=True, text=True, timeout=30)
+                       env=dict(os.environ, ROS_DOMAIN_ID=str(runner.domain)),
+                       capture_output=True, text=True, timeout=30)
     assert r.returncode == 2
     assert "/not/recorded" in r.stderr
 

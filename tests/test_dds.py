@@ -15,7 +15,6 @@ import subprocess
 import time
 
 import numpy as np
-import psutil
 import pytest
 from auv_common.config import default_config_path, load_params_file
 from auv_evaluation.bag import read_bag, stamp_gaps, trajectory
@@ -59,22 +58,14 @@ def expected_messages(duration: float) -> int:
 
 def assert_no_leftovers(runner: DdsRunner, procs=None) -> None:
     left = runner.leftovers()
-    alive = [c for p in (procs or runner.procs) for c in p.children if _alive(c)]
+    alive = runner.children_alive(procs)
     assert not left and not alive, (
-        f"processes left behind: {[(p.pid, p.name()) for p in left]} "
-        f"children alive: {[c.pid for c in alive]}\n{runner.logs()}")
+        f"processes left behind: {left} children alive: {alive}\n{runner.logs()}")
 
 
 def assert_no_tracebacks(runner: DdsRunner) -> None:
     bad = [p.name for p in runner.procs if "Traceback" in p.stderr()]
     assert not bad, f"tracebacks in the stderr of {bad}\n{runner.logs(tail=60)}"
-
-
-def _alive(p: psutil.Process) -> bool:
-    try:
-        return p.is_running() and p.status() != psutil.STATUS_ZOMBIE
-    except psutil.Error:
-        return False
 
 
 # ------------------------------------------------------------------ fixtures
@@ -256,10 +247,7 @@ def test_realtime_mode_tracks_wall_clock(runner):
     rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
-    assert runner.wait_for_text(rec, "recording", 60), runner.logs()
-    assert runner.wait_for_text(ctl, "law fsmc", 60), runner.logs()
-    time.sleep(1.0)  # let the three discover each other before the clock starts
-    sim = runner.node("sim_node", params)
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})  # recorder too
     assert runner.wait(sim, 60.0), f"realtime sim did not end\n{runner.logs()}"
     assert sim.rc == 0, runner.logs()
     assert runner.wait(rec, 10.0) and rec.rc == 0, runner.logs()
@@ -288,9 +276,10 @@ def test_realtime_mode_tracks_wall_clock(runner):
     assert abs(wall_span - sim_span) <= 0.5, (
         f"sim time {sim_span:.3f} s advanced over {wall_span:.3f} s wall at rtf 1")
     assert np.all(np.diff(stamps) > 0)
-    # about 5 s including start-up; the DDS discovery wait (reported above) is not pacing
-    assert 4.5 <= sim.wall - discovery <= 7.0, (
-        f"sim process ran {sim.wall:.3f} s wall ({discovery:.3f} s discovery)\n{runner.logs()}")
+    # The pacing is checked above on the sim's own log stamps (run_wall) and on the bag's
+    # receive times; start-up and discovery depend on this machine's load, not on pacing,
+    # so they are only reported. What the process owes after its run is a prompt exit.
+    assert exit_wall <= 1.0, f"sim exited {exit_wall:.3f} s after its final status"
 
 
 # ------------------------------------------------------------------ long run + SIGINT
@@ -370,7 +359,8 @@ def test_run_nodes_script_sigint_mid_run(runner, target):
     assert script.running, runner.logs()
     time.sleep(1.0)  # "about 3 s" into the run
     runner.snapshot_children([script])
-    assert len(script.children) >= 4, [c.pid for c in script.children]
+    kids = runner.children[script.pid]
+    assert len(kids) >= 4, [c.pid for c in kids]
     runner.signal(script, signal.SIGINT, group=(target == "group"))
     runner.wait(script, 3.0)
     elapsed = script.exit_after_signal

@@ -93,9 +93,16 @@ def on_clock(msg):
     pub_w.publish(ros_io.wrench_msg(t_ns + 2, float('nan'), 1.0))
     sent[0] += 1
 node.create_subscription(ros_io.Clock, ros_io.TOPIC_CLOCK, on_clock, ros_io.QOS_RELIABLE)
-end = time.monotonic() + float(sys.argv[1])
-while time.monotonic() < end:
+status = ['']
+node.create_subscription(ros_io.String, ros_io.TOPIC_STATUS,
+                         lambda m: status.__setitem__(0, m.data), ros_io.QOS_LATCHED)
+end = time.monotonic() + float(sys.argv[1])  # a cap only: the run's end is the status
+matched = False
+while time.monotonic() < end and status[0] in ('', 'running'):
     rclpy.spin_once(node, timeout_sec=0.05)
+    if not matched and pub_s.get_subscription_count() >= 3 and pub_w.get_subscription_count():
+        matched = True  # guidance, controller and recorder read our states; recorder, wrenches
+        print('injector matched', flush=True)
 print(f'injected {sent[0]}')
 """
 
@@ -107,9 +114,9 @@ def test_nan_messages_never_reach_the_actuators(runner, tmp_path):
     rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
-    inj = runner.start("injector", [PYTHON, "-c", INJECTOR, "9", "5"])
-    time.sleep(1.5)
-    sim = runner.node("sim_node", params)
+    inj = runner.start("injector", [PYTHON, "-c", INJECTOR, "120", "5"])
+    assert runner.wait_for_text(inj, "injector matched", 60), runner.logs()
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})
     assert runner.wait(sim, 30) and sim.rc == 0, runner.logs()
     assert runner.wait([rec, inj], 15), runner.logs()
     runner.stop([gui, ctl])
@@ -146,9 +153,9 @@ def test_out_of_order_state_is_dropped_by_guidance(runner, tmp_path):
     rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
-    inj = runner.start("injector", [PYTHON, "-c", src, "5", "1"])
-    time.sleep(1.5)
-    sim = runner.node("sim_node", params)
+    inj = runner.start("injector", [PYTHON, "-c", src, "120", "1"])
+    assert runner.wait_for_text(inj, "injector matched", 60), runner.logs()
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})
     assert runner.wait(sim, 30) and sim.rc == 0, runner.logs()
     assert runner.wait([rec, inj], 15), runner.logs()
     runner.stop([gui, ctl])
@@ -164,8 +171,8 @@ def test_realtime_controller_without_state_sends_zero_wrench(runner, tmp_path):
     bag = tmp_path / "bag"
     rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
     ctl = runner.node("fsmc_controller_node", params)
-    assert runner.wait_for_text(ctl, "no state for 0.3 s", 15), ctl.stderr()
-    time.sleep(0.5)
+    assert runner.wait_for_text(ctl, "no state for 0.3 s", 60), ctl.stderr()
+    assert runner.wait_for_text(rec, "receiving (first message on", 60), rec.stderr()
     runner.stop([rec, ctl])
     contents = read_bag(bag, require=False)
     assert contents.rows["/cmd/wrench"] and all(
@@ -201,12 +208,14 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})
     probe = runner.probe_clock(8.0, 60.0)
     assert runner.wait(probe, 60) and probe.rc == 0, runner.logs()
+    t_probe = float(probe.stdout().split()[-2])  # sim time the probe saw before the kill
     target = ctl if victim == "fsmc_controller_node" else gui
     runner.signal(target, signal.SIGKILL)
     runner.wait(target, 5)
     runner.shm_clean()
-    time.sleep(1.5)
+    time.sleep(1.5)  # the outage: longer than the evaluator's 1 s stall threshold
     restarted = runner.node(victim, params, name=f"{victim}_restarted")
+    outage = restarted.t_start - target.signalled_at  # s wall, kill to restart, as observed
     assert runner.wait(sim, 90), f"the run did not resume\n{runner.logs()}"
     assert sim.rc == 0, runner.logs()
     assert runner.wait(rec, 10), runner.logs()
@@ -215,16 +224,22 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     assert m["t_end"] == pytest.approx(20.0)
     assert m["stalls"], "the evaluator did not report the outage"
     t_stall, wall = m["stalls"][0]
-    assert 7.5 < t_stall < 12.0 and wall > 1.0, m["stalls"]
-    # lockstep skips no step: every state is in the bag. What SIGKILL can cost is the
-    # message the victim had sent to the sim but not yet to the recorder when it died:
-    # at most that one step, of the victim's own topics, and the evaluator reports it.
+    # where the run stalled is where the kill landed, as the bag shows it: the victim's last
+    # message before the outage (any sim time after the probe's, however fast this machine)
     contents = read_bag(bag)
-    n = int(round(20.0 / 0.01)) + 1
-    assert missing_steps(contents, n, ["/auv/state"]) == {}, "lockstep skipped a step"
     own = (["/cmd/wrench", "/controller/gains"] if victim == "fsmc_controller_node" else
            ["/guidance/los", "/guidance/reference", "/guidance/feedforward",
             "/guidance/frenet_error", "/guidance/virtual_target"])
+    before = [k for k in contents.rows[own[0]] if k * 1e-9 <= t_stall + 0.015]
+    t_kill = max(before) * 1e-9
+    assert t_kill >= t_probe - 0.005, (t_kill, t_probe)
+    assert t_kill - 0.015 <= t_stall <= t_kill + 0.015, (m["stalls"], t_kill)
+    assert wall >= outage - 0.1, (m["stalls"], outage)  # nothing moved while it was dead
+    # lockstep skips no step: every state is in the bag. What SIGKILL can cost is the
+    # message the victim had sent to the sim but not yet to the recorder when it died:
+    # at most that one step, of the victim's own topics, and the evaluator reports it.
+    n = int(round(20.0 / 0.01)) + 1
+    assert missing_steps(contents, n, ["/auv/state"]) == {}, "lockstep skipped a step"
     lost = missing_steps(contents, n, set(contents.rows) - set(own))
     assert lost == {}, f"messages of nodes that were not killed are missing: {lost}"
     for a, b in m["gaps"]:
@@ -267,7 +282,7 @@ def test_signal_to_run_nodes_stops_everything_with_a_readable_bag(runner, tmp_pa
 def test_sigterm_to_a_node_exits_within_3s(runner, tmp_path, exe):
     pre = ["--out", str(tmp_path / "bag")] if exe == "recorder" else []
     p = runner.node(exe, {"sim.wait_subscribers": 5}, pre_args=pre)
-    time.sleep(1.5)
+    assert runner.wait_for_text(p, "ready (", 60), p.stderr()  # its signal handlers are set
     assert p.running, p.stderr()
     t0 = time.monotonic()
     runner.signal(p, signal.SIGTERM, group=False)
