@@ -35,6 +35,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 from auv_common.config import SCHEMA, ConfigError
 from auv_los_guidance.guidance import command_filter_on
+from auv_los_guidance.paths import WaypointPath
 
 LAW_CODES = {"smc": 0, "fsmc": 1, "smc_bl": 2, "robust": 3}
 # Parameters every trial of one batch must share (the time grid and the path shape).
@@ -113,11 +114,37 @@ def _damping(lin: np.ndarray, quad: np.ndarray, cub: np.ndarray, zero: bool,
 
 
 class _PathArrays:
-    """Vectorised paths of auv_los_guidance.paths, one parameter set per trial."""
+    """Vectorised paths of auv_los_guidance.paths, one parameter set per trial.
 
-    def __init__(self, path_type: str, P: Mapping[str, np.ndarray]) -> None:
+    Waypoint paths: each trial's legs and arcs (``paths.waypoint_segments``) stacked into
+    (N, K) arrays; every trial of a batch needs the same number of waypoints. ``s_end``
+    holds each trial's mission end (None: the path has no end).
+    """
+
+    def __init__(self, path_type: str, P: Mapping[str, np.ndarray],
+                 cfgs: Sequence[Mapping[str, Any]] = ()) -> None:
         self.type = path_type
-        if path_type == "tanh":
+        self.s_end: np.ndarray | None = None
+        if path_type == "waypoints":
+            segs = []
+            for i, c in enumerate(cfgs):
+                try:
+                    segs.append(WaypointPath(c["path.waypoints.x"], c["path.waypoints.z"],
+                                             c["path.waypoints.radius"]).segments)
+                except ConfigError as exc:
+                    raise ConfigError(f"trial {i} of the batch: {exc}") from None
+                if len(segs[-1]) != len(segs[0]):
+                    raise ConfigError(f"parameter 'path.waypoints.x': every trial of a batch "
+                                      f"needs the same number of waypoints (trial 0: "
+                                      f"{len(cfgs[0]['path.waypoints.x'])}, trial {i}: "
+                                      f"{len(c['path.waypoints.x'])})")
+            table = np.array(segs)  # (N, K, 5): s0, x0, z0, nu0, kappa per segment
+            self.seg_s0, self.seg_x0, self.seg_z0, self.seg_nu0, self.seg_kappa = (
+                table[:, :-1, j] for j in range(5))  # the last row only marks the end
+            self.s_end = table[:, -1, 0]
+            self.rows = np.arange(len(segs))
+            self.r_norm = np.ones(len(segs))
+        elif path_type == "tanh":
             self.z0, self.a = P["path.tanh.z0"], P["path.tanh.a"]
             self.s_c, self.width = P["path.tanh.s_c"], P["path.tanh.width"]
             self.z0a = self.z0 * self.a
@@ -143,6 +170,19 @@ class _PathArrays:
 
     def point(self, s: np.ndarray) -> tuple[np.ndarray, ...]:
         """(x_F, z_F, nu_F, kappa, r_norm) at s, as PathPoint of paths.py."""
+        if self.type == "waypoints":  # paths.WaypointPath.point / segment_point
+            j = np.clip(np.sum(s[:, None] >= self.seg_s0, axis=1) - 1, 0,
+                        self.seg_s0.shape[1] - 1)
+            r = self.rows
+            kap, nu0 = self.seg_kappa[r, j], self.seg_nu0[r, j]
+            sigma = s - self.seg_s0[r, j]
+            half = 0.5 * kap * sigma
+            small = np.abs(half) < 1e-4
+            sinc = np.where(small, 1.0 - half * half / 6.0,
+                            np.sin(half) / np.where(small, 1.0, half))
+            mid, f = nu0 + half, sigma * sinc
+            return (self.seg_x0[r, j] + f * np.cos(mid), self.seg_z0[r, j] - f * np.sin(mid),
+                    nu0 + 2.0 * half, kap, self.r_norm)
         if self.type == "line":
             return (self.x0 + s * self.cg, self.z0 - s * self.sg, self.nu_F, self.kappa,
                     self.r_norm)
@@ -299,7 +339,7 @@ def run_batch(cfgs: Sequence[Mapping[str, Any]], laws: str | Sequence[str],
         return x_dot, z_dot, u_dot, w_dot, q_dot
 
     # --- guidance, eqs. (9)-(20)
-    path = _PathArrays(str(common["path.type"]), P)
+    path = _PathArrays(str(common["path.type"]), P, cfgs)
     g_k1, g_k2, g_dz = P["guidance.k1"], P["guidance.k2"], P["guidance.delta_z"]
     g_dz2 = g_dz * g_dz
     g_gamma, g_Ud = P["guidance.gamma"], P["guidance.U_d"]
@@ -362,6 +402,7 @@ def run_batch(cfgs: Sequence[Mapping[str, Any]], laws: str | Sequence[str],
     fde = np.full(N, np.nan)
     last_k = np.full(N, n - 1)
     alive = np.ones(N, dtype=bool)
+    completed = np.zeros(N, dtype=bool)  # missions that reached their last waypoint
     all_alive = True
     k_ss = next(k for k in range(n) if k * dt >= t_ss)
     prev_tau_u = prev_tau_q = None
@@ -501,6 +542,14 @@ def run_batch(cfgs: Sequence[Mapping[str, Any]], laws: str | Sequence[str],
             if k == n - 1:
                 fde = np.where(alive, np.abs(z - z_F), fde)
                 break
+            if path.s_end is not None:  # a mission ends at its last waypoint (closed_loop)
+                ended = alive & (s >= path.s_end)
+                if ended.any():
+                    last_k = np.where(ended, k, last_k)
+                    fde = np.where(ended, np.abs(z - z_F), fde)
+                    alive = alive & ~ended
+                    completed = completed | ended
+                    all_alive = False
             # 3. plant (Plant.step): saturate again (idempotent), RK4 with held inputs
             tu = np.minimum(np.maximum(tau_u, -plant_umax), plant_umax)
             tq = np.minimum(np.maximum(tau_q, -plant_qmax), plant_qmax)
@@ -579,4 +628,4 @@ def run_batch(cfgs: Sequence[Mapping[str, Any]], laws: str | Sequence[str],
         "iae_s_e": iae,
         "saturated_fraction": n_sat / rows,
     }
-    return BatchResult(metrics, ~alive, t_end, law_list, t_ss, dt, traj)
+    return BatchResult(metrics, ~alive & ~completed, t_end, law_list, t_ss, dt, traj)

@@ -20,7 +20,7 @@ from auv_common.config import validate
 from auv_evaluation.metrics import SPEC_BOUNDS, spec_failures
 
 from auv_campaign.batch import METRIC_ARRAYS, run_batch
-from auv_campaign.sampling import Campaign, CampaignError
+from auv_campaign.sampling import Campaign, CampaignError, fold_indexed
 
 MAX_CHUNK = 2000  # trials per batch: the engine's cost per trial-step is flat from ~1000 on
 
@@ -47,7 +47,7 @@ def run_chunk(chunk: Chunk, progress: Callable[[int], None] | None = None
     for draw in chunk.draws:
         values = dict(chunk.base)
         values.update(draw)
-        cfgs.append(validate(values))
+        cfgs.append(validate(fold_indexed(values)))
     n = len(cfgs)
     res = run_batch(cfgs, chunk.law,
                     progress=None if progress is None else (lambda steps: progress(steps * n)))

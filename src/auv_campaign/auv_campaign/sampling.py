@@ -15,6 +15,10 @@ A campaign file is YAML::
       disturbance.tau_Ex:  {dist: fixed, factor: 2.0}         # base * 2
       disturbance.phase:   {dist: uniform, low: -3.14159, high: 3.14159}
       initial.z:           {dist: normal, std: 0.3, clip: [9.0, 13.0]}   # base + N(0, 0.3)
+      "path.waypoints.z[2]": {dist: uniform, offset: [-3.0, 3.0]}  # one waypoint's depth
+
+An array parameter (``path.waypoints.x`` / ``.z``) is sampled per element: ``NAME[i]`` for
+element i, ``NAME[*]`` for every element (each its own draw, in index order).
 
 Distributions: ``uniform`` with ``low``/``high`` (absolute), ``rel: r`` (base x U(1-r, 1+r)),
 ``factor: [a, b]`` (base x U(a, b)) or ``offset: [a, b]`` (base + U(a, b)); ``normal`` with
@@ -32,6 +36,7 @@ from __future__ import annotations
 
 import fnmatch
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -45,6 +50,7 @@ from auv_common.config import (
     read_yaml_mapping,
     validate,
 )
+from auv_los_guidance.paths import path_from_config
 
 from auv_campaign.batch import COMMON, LAW_CODES
 
@@ -61,6 +67,39 @@ LAW_SETS = {"both": ("smc", "fsmc"), "all": ("smc", "fsmc", "robust"),
 
 class CampaignError(ConfigError):
     """A campaign file or one of its draws is invalid."""
+
+
+INDEXED = re.compile(r"^(?P<name>[A-Za-z_][\w.]*)\[(?P<index>\d+|\*)\]$")  # NAME[i], NAME[*]
+
+
+def indexed_names(pattern: str, base: Mapping[str, Any]) -> list[str] | None:
+    """``NAME[i]`` / ``NAME[*]`` of an array parameter -> its element names; None otherwise."""
+    m = INDEXED.match(pattern)
+    if m is None:
+        return None
+    name = m["name"]
+    if name not in SCHEMA or SCHEMA[name].kind is not list:
+        raise CampaignError(f"parameters: '{pattern}': '{name}' is not an array parameter")
+    n = len(base[name])
+    if m["index"] == "*":
+        return [f"{name}[{i}]" for i in range(n)]
+    if int(m["index"]) >= n:
+        raise CampaignError(f"parameters: '{pattern}': '{name}' has {n} elements "
+                            f"(indices 0 to {n - 1})")
+    return [f"{name}[{int(m['index'])}]"]
+
+
+def fold_indexed(values: Mapping[str, Any]) -> dict[str, Any]:
+    """``values`` with every ``NAME[i]`` entry written into a copy of array NAME."""
+    out = dict(values)
+    for key in [k for k in values if "[" in k]:
+        m = INDEXED.match(key)
+        if m is not None and m["index"] != "*":
+            arr = list(out[m["name"]])
+            arr[int(m["index"])] = values[key]
+            out[m["name"]] = arr
+            del out[key]
+    return out
 
 
 @dataclass(frozen=True)
@@ -229,11 +268,17 @@ class Campaign:
         return out
 
     def config(self, trial: int, draw: Mapping[str, float] | None = None) -> dict[str, Any]:
-        """The validated flat config of one trial (base + overrides + draw)."""
+        """The validated flat config of one trial (base + overrides + draw).
+
+        A waypoint path is built too, so a draw that cannot be joined is named here.
+        """
         values = dict(self.base)
         values.update(self.draw(trial) if draw is None else draw)
         try:
-            return validate(values)
+            cfg = validate(fold_indexed(values))
+            if cfg["path.type"] == "waypoints":
+                path_from_config(cfg)
+            return cfg
         except ConfigError as exc:
             raise CampaignError(f"trial {trial}: {exc}") from None
 
@@ -293,7 +338,11 @@ def load_campaign(path: str | Path, *, trials: int | None = None, seed: int | No
     dists: list[Distribution] = []
     seen: dict[str, str] = {}
     for pattern, spec in params.items():
-        for name in expand_names(str(pattern)):
+        elements = indexed_names(str(pattern), base)
+        for name in elements if elements is not None else expand_names(str(pattern)):
+            if elements is not None:  # the element's base value, for draws and reports
+                m = INDEXED.match(name)
+                base[name] = float(base[m["name"]][int(m["index"])])
             if name in seen:
                 raise CampaignError(f"parameters: '{name}' is set by both '{seen[name]}' "
                                     f"and '{pattern}'")
