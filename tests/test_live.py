@@ -334,3 +334,14 @@ def test_a_client_that_never_reads_does_not_stall_the_run(runner: DdsRunner) -> 
     rtf = {k: duration / v for k, v in walls.items()}
     print(f"\nLIVE-FIGURE: lockstep RTF {rtf}; ratio {rtf['frozen client'] / rtf['no client']:.3f}")
     assert rtf["frozen client"] >= 0.9 * rtf["no client"], rtf
+
+
+def test_busy_port_stops_the_bridge_naming_the_port(runner: DdsRunner) -> None:
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        bridge = runner.node("live_bridge", {"live.port": port})
+        assert runner.wait(bridge, 60.0), runner.logs()
+    assert bridge.rc == 2, runner.logs()
+    assert "bad configuration" in bridge.stderr() and f"'live.port' = {port}" in bridge.stderr()

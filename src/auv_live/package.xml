@@ -15,7 +15,7 @@
   <exec_depend>auv_common</exec_depend>
   <exec_depend>auv_los_guidance</exec_depend>
   <exec_depend>auv_bag_tools</exec_depend>
-  <exec_depend>python3-rosbags</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
   <!-- foxglove-sdk from PyPI (requirements.txt): no rosdep key -->
 
   <test_depend>python3-pytest</test_depend>

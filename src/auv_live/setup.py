@@ -12,6 +12,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    extras_require={'test': ['pytest', 'ruff']},
     maintainer='AUV FSMC maintainers',
     maintainer_email='maintainers@auv-fsmc.invalid',
     description='Live Foxglove view of the AUV suite (WebSocket bridge) and its scene topics.',

@@ -109,7 +109,7 @@
     live:                    # live_bridge (auv_live): Foxglove WebSocket server
       host: 127.0.0.1        # loopback only unless you name another address
       port: 8765             # 0: any free port (the node logs the URL)
-      topics: all            # all | comma-separated suite topics
+      topics: all            # all | scene (the /scene/* topics only)
       backlog: 1024          # messages per client; a slow client loses the oldest
     scene:                   # scene_node (auv_live): /scene/* for viewers, world_ned
       rate: 20.0             # Hz in sim time

@@ -18,18 +18,15 @@ SCHEMA_ENCODING = "ros2msg"
 MESSAGE_ENCODING = "cdr"
 
 
-def select_topics(spec: str, known: Iterable[str]) -> list[str]:
-    """The topics named by ``live.topics``: 'all' or a comma-separated list of known ones."""
+def select_topics(spec: str, known: Iterable[str], scene: Iterable[str]) -> list[str]:
+    """The topics named by ``live.topics`` (validated by the schema): 'all' the known ones,
+    'scene' those of ``scene`` only."""
     known = list(known)
-    if spec.strip() == "all":
+    if spec == "scene":
+        return [t for t in known if t in set(scene)]
+    if spec == "all":
         return known
-    wanted = [t.strip() for t in spec.split(",") if t.strip()]
-    bad = [t for t in wanted if t not in known]
-    if bad or not wanted:
-        what = f"unknown topic '{bad[0]}'" if bad else "no topic named"
-        raise ConfigError(f"parameter 'live.topics' = {spec!r}: {what}; allowed 'all' or "
-                          f"a comma-separated list of {', '.join(known)}")
-    return list(dict.fromkeys(wanted))
+    raise ConfigError(f"parameter 'live.topics' = {spec!r}: allowed 'all', 'scene'")
 
 
 def ros2msg_schemas(type_names: Mapping[str, str]) -> dict[str, foxglove.Schema]:

@@ -28,7 +28,7 @@ class LiveBridge(SuiteNode):
     def __init__(self) -> None:
         super().__init__("live_bridge")
         cfg = declare_and_validate(self, PARAMS)
-        topics = select_topics(cfg["live.topics"], ros_io.SUITE_TOPICS)
+        topics = select_topics(cfg["live.topics"], ros_io.SUITE_TOPICS, ros_io.SCENE_TOPICS)
         self.types = {t: ros_io.SUITE_TOPICS[t] for t in topics}
         schemas = ros2msg_schemas({t: ros_type_name(m) for t, m in self.types.items()})
         self.demand = Demand()
