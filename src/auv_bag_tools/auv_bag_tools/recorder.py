@@ -17,6 +17,7 @@ from pathlib import Path
 
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.serialization import deserialize_message
 from rclpy.utilities import remove_ros_args
 from rosbags.rosbag2 import StoragePlugin, Writer
@@ -68,6 +69,12 @@ class BagWriter:
 
 
 class RecorderNode(SuiteNode):
+    """Records until the run's end: ``grace`` s after the final status, once every writer the
+    graph shows on a suite topic has been matched (its transient-local history received), at
+    most ``MATCH_WAIT`` s more. Discovery under load can match a writer after the run ended."""
+
+    MATCH_WAIT = 5.0  # s after the grace at most, waiting for writers still unmatched
+
     def __init__(self, out: Path, flush_period: float, grace: float) -> None:
         super().__init__("recorder")
         run_info = declare_and_validate(self, RUN_INFO)
@@ -75,15 +82,26 @@ class RecorderNode(SuiteNode):
                              {f"auv.{k}": str(v) for k, v in run_info.items()})
         self.grace = grace
         self.done_at: float | None = None
+        self.matched = dict.fromkeys(ros_io.SUITE_TOPICS, 0)  # matched writers per topic
+        self.last_match = time.monotonic()
         for topic, msg_type in ros_io.SUITE_TOPICS.items():
+            events = SubscriptionEventCallbacks(
+                matched=lambda info, topic=topic: self.on_matched(topic, info.current_count))
             self.create_subscription(msg_type, topic,
                                      lambda data, topic=topic: self.on_raw(topic, data),
-                                     ros_io.qos_for(topic, "record"), raw=True)
+                                     ros_io.qos_for(topic, "record"), raw=True,
+                                     event_callbacks=events)
         self.receiving = False
         self.sim_seen = False  # a /sim/status writer was matched once
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(flush_period, self.on_flush, clock=self.steady)
+        self.create_timer(0.05, self.on_tick, clock=self.steady)
         self.get_logger().info(f"recording {len(ros_io.SUITE_TOPICS)} topics to {out}")
+
+    def on_matched(self, topic: str, count: int) -> None:
+        if count > self.matched[topic]:
+            self.last_match = time.monotonic()
+        self.matched[topic] = count
 
     def on_raw(self, topic: str, data: bytes) -> None:
         self.bag.write(topic, time.time_ns(), data)
@@ -94,7 +112,6 @@ class RecorderNode(SuiteNode):
         if topic == ros_io.TOPIC_STATUS and self.done_at is None:
             if deserialize_message(data, ros_io.String).data != ros_io.STATUS_RUNNING:
                 self.done_at = time.monotonic()
-                self.create_timer(self.grace, self.on_grace, clock=self.steady)
 
     def on_flush(self) -> None:
         self.bag.flush()
@@ -102,18 +119,30 @@ class RecorderNode(SuiteNode):
 
     def watch_sim(self) -> None:
         """A sim that left without a final status reaching us also ends the run."""
-        writers = self.count_publishers(ros_io.TOPIC_STATUS)
-        if writers:
+        if self.count_publishers(ros_io.TOPIC_STATUS):
             self.sim_seen = True
         elif self.sim_seen and self.done_at is None:
             self.get_logger().warning("the sim's /sim/status writer left without a final "
                                       "status: ending the recording")
             self.done_at = time.monotonic()
-            self.create_timer(self.grace, self.on_grace, clock=self.steady)
 
-    def on_grace(self) -> None:
-        """``--grace`` s after the run's final status: stop (the bag is closed on the way out)."""
-        self.finish(0)
+    def unmatched(self) -> list[str]:
+        """Suite topics with more writers in the graph than this recorder has matched."""
+        return [t for t in ros_io.SUITE_TOPICS if self.count_publishers(t) > self.matched[t]]
+
+    def on_tick(self) -> None:
+        if self.done_at is None:
+            return
+        now = time.monotonic()
+        if now - max(self.done_at, self.last_match) < self.grace:
+            return
+        missing = self.unmatched()
+        if not missing:
+            self.finish(0)
+        elif now - self.done_at > self.grace + self.MATCH_WAIT:
+            self.get_logger().warning(f"writers on {', '.join(missing)} never matched (QoS "
+                                      "not transient local?): their messages are not in the bag")
+            self.finish(0)
 
     def close(self) -> None:
         self.bag.close()
