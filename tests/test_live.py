@@ -16,6 +16,7 @@ import math
 import re
 import socket
 import struct
+import sys
 import threading
 from pathlib import Path
 
@@ -31,19 +32,9 @@ SUBPROTOCOLS = ("foxglove.sdk.v1", "foxglove.websocket.v1")
 URL_RE = re.compile(r"live view: (ws://[\d.]+:\d+)")
 SCENE_TOPICS = ("/scene/path", "/scene/markers", "/scene/errors")
 TIMEOUT = 120.0  # s, failure bound only: every wait below ends on an observed event
-LAYOUT = Path(__file__).resolve().parents[1] / "docs" / "foxglove" / "auv_live.json"
-
-
-def layout_topics() -> list[str]:
-    """The topics the shipped Foxglove layout shows (3D panel topics, plot message paths)."""
-    doc = json.loads(LAYOUT.read_text())
-    topics = []
-    for panel_id, panel in doc["configById"].items():
-        if panel_id.startswith("3D!"):
-            topics += list(panel["topics"])
-        elif panel_id.startswith("Plot!"):
-            topics += [p["value"].split(".")[0] for p in panel["paths"]]
-    return list(dict.fromkeys(topics))
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from bench.live import LAYOUT, layout_topics  # noqa: E402  (the layout's topics, shared)
 
 
 def test_layout_shows_suite_topics_in_world_ned() -> None:
