@@ -2,10 +2,12 @@
 # The paper's study over DDS: for smc and fsmc, start the nodes (plus the recorder) on a
 # fresh ROS_DOMAIN_ID in lockstep, record runs/<timestamp>/<law>/, evaluate both bags and
 # print the metrics and the path of runs/<timestamp>/report.md.
-# usage: scripts/run_study.sh [--config FILE] [--duration S] [--out DIR]
+# The first line says how the nodes run (workspace or venv mode, see run_nodes.sh); a failed
+# step prints its exit code and the log lines that say why.
+# usage: scripts/run_study.sh [--config FILE] [--duration S] [--out DIR] [--venv | --workspace]
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-source "$ROOT/scripts/setup_venv.sh" || exit 1
+RUNMODE=auto
 CONFIG="$ROOT/src/auv_bringup/config/paper_scenario.yaml"
 OUT="$ROOT/runs/$(date +%Y%m%d-%H%M%S)"
 ARGS=()
@@ -14,12 +16,17 @@ while [ $# -gt 0 ]; do
     --config) CONFIG="$2"; shift 2 ;;
     --duration) ARGS+=(--duration "$2"); shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
-    -h|--help) sed -n '2,5p' "$0"; exit 0 ;;
+    --venv) RUNMODE=venv; shift ;;
+    --workspace) RUNMODE=workspace; shift ;;
+    -h|--help) awk 'NR > 1 && !/^#/ { exit } NR > 1 { print }' "$0"; exit 0 ;;
     *) echo "run_study.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
+source "$ROOT/scripts/ros_env.sh" || { echo "run_study.sh: cannot read scripts/ros_env.sh" >&2; exit 1; }
+auv_enter_mode "$RUNMODE" study || exit 2
+source "$ROOT/scripts/setup_venv.sh" || exit 1  # auv-evaluate runs from .venv in both modes
 [ -e "$OUT" ] && { echo "run_study.sh: $OUT exists already" >&2; exit 2; }
-mkdir -p "$OUT"
+mkdir -p "$OUT" || { echo "run_study.sh: cannot create $OUT (mkdir: exit $?)" >&2; exit 1; }
 CHILD=""
 trap 'echo "run_study.sh: interrupted" >&2; [ -n "$CHILD" ] && kill -TERM "$CHILD" 2>/dev/null; wait; exit 130' INT TERM
 base=$(( 10 + ($$ % 45) * 2 ))
@@ -29,19 +36,26 @@ for law in smc fsmc robust; do
   echo "study: $law over DDS (ROS_DOMAIN_ID=$domain), recording $OUT/$law" >&2
   start=$EPOCHREALTIME
   ROS_DOMAIN_ID=$domain "$ROOT/scripts/run_nodes.sh" --config "$CONFIG" --law "$law" \
-      --record "$OUT/$law" --log-dir "$OUT/log/$law" "${ARGS[@]}" >"$OUT/$law.log" 2>&1 &
+      --record "$OUT/$law" --log-dir "$OUT/log/$law" "--$AUV_RUN_MODE" "${ARGS[@]}" \
+      >"$OUT/$law.log" 2>&1 &
   CHILD=$!
-  wait "$CHILD"; rc=$?
+  rc=0; wait "$CHILD" || rc=$?
   CHILD=""
   awk -v l="$law" -v r="$rc" -v a="$start" -v b="$EPOCHREALTIME" \
       'BEGIN { printf "study: %s finished (exit %d) in %.1f s wall\n", l, r, b - a }' >&2
   if [ "$rc" != 0 ]; then
-    echo "study: $law run failed; last lines of $OUT/$law.log:" >&2
-    tail -n 15 "$OUT/$law.log" >&2
+    echo "study: $law run failed (exit $rc); what $OUT/$law.log says:" >&2
+    grep -E '\[(ERROR|FATAL)\]|Traceback|Error|not found|bad configuration|run_nodes.sh:' \
+      "$OUT/$law.log" | head -n 20 >&2
+    echo "study: last lines of $OUT/$law.log:" >&2
+    tail -n 8 "$OUT/$law.log" >&2
     exit 1
   fi
 done
 echo "study: evaluating bags" >&2
-auv-evaluate "$OUT/smc" "$OUT/fsmc" "$OUT/robust" --out "$OUT" > "$OUT/metrics_stdout.json" || exit 1
+rc=0
+(auv_clean_env; exec "$ROOT/.venv/bin/auv-evaluate" "$OUT/smc" "$OUT/fsmc" "$OUT/robust" --out "$OUT") \
+  > "$OUT/metrics_stdout.json" || rc=$?
+[ "$rc" = 0 ] || { echo "study: auv-evaluate failed (exit $rc); its messages are above" >&2; exit 1; }
 grep -v '^report:' "$OUT/metrics_stdout.json"
 echo "report: $OUT/report.md"
