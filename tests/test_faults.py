@@ -222,8 +222,11 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     runner.stop([gui, ctl, restarted])
     m = _evaluate(bag, tmp_path / "eval")
     assert m["t_end"] == pytest.approx(20.0)
-    assert m["stalls"], "the evaluator did not report the outage"
-    t_stall, wall = m["stalls"][0]
+    # a loaded machine can stall the loop > 1 s elsewhere too: the outage is the stall at or
+    # after the sim time the probe saw just before the kill
+    after = [st for st in m["stalls"] if st[0] >= t_probe - 0.005]
+    assert after, f"the evaluator did not report the outage: {m['stalls']}"
+    t_stall, wall = after[0]
     # where the run stalled is where the kill landed, as the bag shows it: the victim's last
     # message before the outage (any sim time after the probe's, however fast this machine)
     contents = read_bag(bag)
