@@ -71,6 +71,14 @@ def _settle(runner: ProcessRunner, procs: list[Proc], expect: float, res: Result
     runner.stop(procs, grace=1.0)
 
 
+def _abandon(runner: ProcessRunner, procs: list[Proc], res: Results, trial: str) -> None:
+    """A trial that went wrong before its exits: SIGINT everything, hangs still count."""
+    for p in procs:
+        if p.running:
+            runner.signal(p, signal.SIGINT, group=False)
+    _settle(runner, procs, EXIT_BOUND, res, trial)
+
+
 def _record(res: Results, p: Proc, path: str, trial: str) -> None:
     res.starts[p.name] = res.starts.get(p.name, 0) + 1
     if path == "final status":
@@ -101,8 +109,8 @@ def node_trial(workdir: Path, i: int, res: Results, duration: float) -> Path | N
         name = f"trial {i} ({'to the end' if complete else signal.Signals(sig).name})"
         if complete:
             if not runner.wait(sim, 120.0):
-                res.failures.append(f"{name}: sim did not finish in 120 s")
-                _settle(runner, procs, 0.0, res, name)
+                res.failures.append(f"{name}: sim did not finish in 120 s\n{runner.logs()}")
+                _abandon(runner, procs, res, name)
                 return None
             _settle(runner, [rec], 1.0, res, name)
             for p in (gui, ctl):
@@ -118,7 +126,7 @@ def node_trial(workdir: Path, i: int, res: Results, duration: float) -> Path | N
         else:
             if not runner.wait_for_text(sim, "subscribers matched; starting", 120.0):
                 res.failures.append(f"{name}: the run did not start\n{runner.logs()}")
-                _settle(runner, procs, 0.0, res, name)
+                _abandon(runner, procs, res, name)
                 return None
             time.sleep(0.3)  # mid-run: some steps done (any moment is a valid stop)
             for p in procs:
