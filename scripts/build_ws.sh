@@ -32,26 +32,32 @@ else
   fi
   source "$ROOT/scripts/setup_venv.sh" || exit 1
   auv_clean_env
+  unset AMENT_PREFIX_PATH  # no underlay: the wheels are no colcon install (it would warn)
   COLCON="$ROOT/.venv/bin/colcon"
   echo "build_ws: colcon build in $WS with the venv's colcon and ROS 2 Jazzy wheels" \
        "(removed from the environment: $AUV_CLEANED)" >&2
 fi
 LOG="$WS/log/build_ws.log"
 mkdir -p "$WS/log" || { echo "build_ws.sh: cannot create $WS/log" >&2; exit 1; }
+show_log() {  # the lines of colcon's output that say why, then its last lines
+  echo "build_ws: what $LOG says:" >&2
+  grep -E 'Failed|ERROR|Error|error:' "$LOG" | cut -c1-300 | head -n 20 >&2
+  echo "build_ws: last lines of $LOG:" >&2
+  tail -n 10 "$LOG" | cut -c1-300 >&2
+}
 rc=0
 (cd "$WS" && "$COLCON" build --base-paths src "${COLCON_ARGS[@]}") >"$LOG" 2>&1 || rc=$?
 if [ "$rc" != 0 ]; then
-  echo "build_ws: colcon build failed (exit $rc); what $LOG says:" >&2
-  grep -E 'Failed|ERROR|Error|error:' "$LOG" | head -n 20 >&2
-  echo "build_ws: last lines of $LOG:" >&2
-  tail -n 15 "$LOG" >&2
+  echo "build_ws: colcon build failed (exit $rc)" >&2
+  show_log
   exit "$rc"
 fi
 AMENT_PREFIX_PATH="$(printf '%s:' "$WS"/install/*)"
 for node in "${AUV_NODES[@]}"; do
   auv_ament_resolve "${node%/*}" "${node#*/}" >/dev/null || {
-    echo "build_ws: the build has no ${node#*/} of ${node%/*} with an ament index entry under" \
-         "$WS/install; colcon output in $LOG" >&2
+    echo "build_ws: colcon build returned 0 but built no ${node#*/} of ${node%/*} (with an ament" \
+         "index entry) under $WS/install" >&2
+    show_log
     exit 1
   }
 done
