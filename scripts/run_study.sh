@@ -29,10 +29,25 @@ source "$ROOT/scripts/setup_venv.sh" || exit 1  # auv-evaluate runs from .venv i
 mkdir -p "$OUT" || { echo "run_study.sh: cannot create $OUT (mkdir: exit $?)" >&2; exit 1; }
 CHILD=""
 trap 'echo "run_study.sh: interrupted" >&2; [ -n "$CHILD" ] && kill -TERM "$CHILD" 2>/dev/null; wait; exit 130' INT TERM
-base=$(( 10 + ($$ % 45) * 2 ))
-i=0
+# One ROS_DOMAIN_ID for the study (the runs are sequential): the caller's, when set, else a
+# free one of 10..100 locked for the study's lifetime with the same per-domain lock files as
+# the tests and benchmarks, so a study never shares a domain with another run on this machine.
+if [ -n "${ROS_DOMAIN_ID:-}" ]; then
+  domain=$ROS_DOMAIN_ID
+else
+  LOCKS="${TMPDIR:-/tmp}/auv_dds_test_domains"
+  mkdir -p "$LOCKS" 2>/dev/null
+  domain=""
+  for k in $(seq 0 90); do
+    d=$(( 10 + ($$ + k) % 91 ))
+    [ "$d" = 42 ] && continue  # run_nodes.sh's default: somebody's manual run may be on it
+    exec {LOCKFD}>>"$LOCKS/$d.lock" || continue
+    if flock -n "$LOCKFD"; then domain=$d; break; fi
+    exec {LOCKFD}>&-
+  done
+  [ -n "$domain" ] || { echo "run_study.sh: no free ROS_DOMAIN_ID in 10..100" >&2; exit 1; }
+fi
 for law in smc fsmc robust; do
-  domain=$(( base + i )); i=$((i + 1))
   echo "study: $law over DDS (ROS_DOMAIN_ID=$domain), recording $OUT/$law" >&2
   start=$EPOCHREALTIME
   ROS_DOMAIN_ID=$domain "$ROOT/scripts/run_nodes.sh" --config "$CONFIG" --law "$law" \
