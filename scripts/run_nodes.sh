@@ -111,6 +111,15 @@ while [ -z "$SIM_RC" ] && [ -z "$FAILED" ]; do
   LIVE_PIDS=($(printf '%s\n' "${LIVE_PIDS[@]}" | grep -vx "$DONE"))
   if [ "$DONE" = "$SIM_PID" ]; then
     SIM_RC=$rc
+  elif [ "$rc" = 0 ] && { [ "${NAMES[$DONE]}" = los_guidance_node ] \
+       || [ "${NAMES[$DONE]}" = fsmc_controller_node ]; }; then
+    # these end cleanly only on SIGINT / SIGTERM: a Ctrl-C to the whole process group can
+    # reach them before this script's own trap runs. The run was stopped, not failed.
+    echo "run_nodes.sh: ${NAMES[$DONE]} was stopped (exit 0) before the sim finished;" \
+         "stopping the other nodes" >&2
+    stop_all
+    wait 2>/dev/null
+    exit 130
   elif [ "$rc" != 0 ] || [ "${NAMES[$DONE]}" = los_guidance_node ] \
        || [ "${NAMES[$DONE]}" = fsmc_controller_node ]; then
     echo "run_nodes.sh: ${NAMES[$DONE]} exited with $(describe_exit "$rc") before the sim" \
