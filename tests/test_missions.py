@@ -16,7 +16,9 @@ from auv_evaluation.metrics import compute_metrics
 from auv_los_guidance.paths import path_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
-MISSIONS = sorted((ROOT / "examples" / "missions").glob("*.yaml"))
+# the missions are the params files there (a campaign file over missions sits beside them)
+MISSIONS = sorted(p for p in (ROOT / "examples" / "missions").glob("*.yaml")
+                  if "ros__parameters" in p.read_text())
 # a short mission for DDS: 51 m at U_d = 2 m/s, two turns (down, then level)
 SHORT = {"path.type": "waypoints", "path.waypoints.x": [0.0, 15.0, 35.0, 50.0],
          "path.waypoints.z": [10.0, 10.0, 14.0, 14.0], "path.waypoints.radius": 10.0,
