@@ -65,7 +65,7 @@ def test_draws_follow_the_campaign_file(campaign):
         assert d["disturbance.tau_Ez"] == 2.0 * base["disturbance.tau_Ez"]
         assert 10.0 <= d["initial.z"] <= 12.0 and 1.2 <= d["initial.u"] <= 1.8
         assert "nominal.m11" not in d  # the controller keeps the nominal model
-    assert campaign.laws == ("smc", "fsmc")
+    assert campaign.laws == ("smc", "fsmc", "robust")  # law: all (issue 11's column)
 
 
 @pytest.mark.parametrize("body, message", [
@@ -178,7 +178,7 @@ def reference_records(small_campaign):
 
 
 def test_results_identical_for_chunking_and_workers(small_campaign, reference_records):
-    assert len(reference_records) == 12
+    assert len(reference_records) == 18  # 6 trials x 3 laws
     assert execute(plan_chunks(small_campaign, chunk_size=4), progress=False) \
         == reference_records
     assert execute(plan_chunks(small_campaign, chunk_size=2), workers=2, progress=False) \
@@ -215,12 +215,14 @@ def report_dir(tmp_path_factory):
 
 def test_report_files(report_dir):
     doc = json.loads((report_dir / "campaign.json").read_text())
-    assert len(doc["trials"]) == 12 and doc["campaign"]["seed"] == 20240601
+    assert len(doc["trials"]) == 18 and doc["campaign"]["seed"] == 20240601
+    assert {r["law"] for r in doc["trials"]} == {"smc", "fsmc", "robust"}
     rec = doc["trials"][0]
     assert set(METRIC_KEYS) <= set(rec) and "plant.m22" in rec["draw"]
-    assert set(doc["summary"]) == {"smc", "fsmc"}
+    assert set(doc["summary"]) == {"smc", "fsmc", "robust"}
     md = (report_dir / "campaign.md").read_text()
     for text in ("## Success rate against SPEC §5", "| SMC | 6 |", "| FSMC | 6 |",
+                 "| ROBUST | 6 |",
                  "p50", "## Worst trials", "--trial", "## Sensitivity"):
         assert text in md
     for png in ("hist_s_e_max_ss.png", "hist_chattering.png", "scatter_s_e_max_ss.png"):
