@@ -101,6 +101,7 @@ def node_trial(workdir: Path, i: int, res: Results, duration: float) -> Path | N
     bag = workdir / f"bag{i}"
     params = {"scenario.duration": duration if complete else 1000.0}
     with ProcessRunner(workdir / f"t{i}") as runner:
+        (runner.workdir / "domain").write_text(f"{runner.domain}\n")
         rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
         gui = runner.node("los_guidance_node", params)
         ctl = runner.node("fsmc_controller_node", params)
