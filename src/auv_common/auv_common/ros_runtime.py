@@ -56,6 +56,7 @@ class SuiteNode(Node):
         self.exit_code = code
 
 
+TEARDOWN_WATCHDOG = 3.0  # s from the end of a node's work to a forced exit (see run_node)
 EXECUTOR_ENV = "AUV_EXECUTOR"
 DEFAULT_EXECUTOR = "events"  # docs/benchmarks.md: 1.4-2.0x the lockstep rate of "single"
 
@@ -124,7 +125,15 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         close = getattr(node, "close", None)
         if close is not None:
             close()
+        # The node's work is saved; what is left is DDS teardown and interpreter exit. Should
+        # that ever stall (a recorder was once seen alive long after closing its bag), a C
+        # thread prints every thread's stack and ends the process with exit code 1.
+        faulthandler.dump_traceback_later(TEARDOWN_WATCHDOG, exit=True)
         executor.shutdown()
         node.destroy_node()
-        rclpy.try_shutdown()
+        context = node.context
+        node = executor = close = None  # drop every hold on the context, then destroy it:
+        rclpy.try_shutdown()    # the DDS participant goes here, under the watchdog, not at
+        context.destroy()       # interpreter exit where no watchdog runs
+        faulthandler.cancel_dump_traceback_later()
     return code
