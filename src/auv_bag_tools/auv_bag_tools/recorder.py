@@ -163,4 +163,4 @@ def main(args: list[str] | None = None) -> int:
               file=sys.stderr)
         return 2
     opts.out.parent.mkdir(parents=True, exist_ok=True)
-    return run_node(lambda: RecorderNode(opts.out, opts.flush, opts.grace), argv, drain=1.0)
+    return run_node(lambda: RecorderNode(opts.out, opts.flush, opts.grace), argv, drain=0.5)
