@@ -295,6 +295,34 @@ def test_sigterm_to_a_node_exits_within_3s(runner, tmp_path, exe):
         assert read_bag(tmp_path / "bag", require=False).recovered is None
 
 
+FAKE_SIM = r"""
+import rclpy
+from auv_common import ros_io
+rclpy.init()
+node = rclpy.create_node('fake_sim')
+pub = node.create_publisher(ros_io.String, ros_io.TOPIC_STATUS, ros_io.QOS_LATCHED)
+pub.publish(ros_io.String(data=ros_io.STATUS_RUNNING))
+try:
+    rclpy.spin(node)  # until SIGINT: then it leaves without a final status
+except KeyboardInterrupt:
+    pass
+"""
+
+
+def test_recorder_ends_when_the_sim_leaves_without_a_final_status(runner, tmp_path):
+    bag = tmp_path / "bag"
+    rec = runner.node("recorder", pre_args=["--out", str(bag)])
+    sim = runner.start("fake_sim", [PYTHON, "-c", FAKE_SIM])
+    assert runner.wait_for_text(rec, "receiving (first message on /sim/status)", 60), \
+        runner.logs()
+    runner.signal(sim, signal.SIGINT)
+    assert runner.wait(sim, 10), runner.logs()
+    assert runner.wait(rec, 30), f"the recorder outlived the sim\n{runner.logs()}"
+    assert rec.rc == 0 and "left without a final status" in rec.stderr(), runner.logs()
+    contents = read_bag(bag, require=False)
+    assert contents.recovered is None and contents.status == ["running"]
+
+
 def test_sigkill_of_the_recorder_loses_at_most_a_second(runner, tmp_path):
     bag = tmp_path / "bag"
     params = {"scenario.duration": 1000.0}

@@ -110,6 +110,7 @@ class RecorderNode(SuiteNode):
             self.receiving = True
             self.get_logger().info(f"receiving (first message on {topic})")
         if topic == ros_io.TOPIC_STATUS and self.done_at is None:
+            self.sim_seen = True
             if deserialize_message(data, ros_io.String).data != ros_io.STATUS_RUNNING:
                 self.done_at = time.monotonic()
 
