@@ -5,11 +5,15 @@ Each run starts the three console scripts on a private domain with the paper con
 two with SIGINT. Timing: the lockstep loop is timed from sim_node's own log lines
 ("subscribers matched; starting" .. "scenario done"), i.e. without process start-up,
 discovery and the 0.5 s settle delay; the process wall time is reported as well. Peak RSS
-of every node comes from ``wait4`` (``ru_maxrss``); VmRSS is sampled once a second.
+of every node comes from ``wait4`` (``ru_maxrss``); VmRSS is sampled once a second. CPU
+inside the timed loop: every process's utime + stime from /proc/<pid>/stat, sampled every
+50 ms (:class:`CpuSampler`), as cores (CPU s per wall s) between the two log lines.
 """
 
 from __future__ import annotations
 
+import os
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +24,47 @@ from bench.common import DdsSession, first_time, log_times
 DT = 0.01  # s, sim.dt of the paper config
 START_TEXT = ("subscribers matched; starting",)
 DONE_TEXT = ("scenario done",)
+MACHINE = "(machine)"  # key of the whole machine's busy cores in SuiteRun.loop_cores
+
+
+def _proc_cpu_s(pid: int) -> float | None:
+    """utime + stime of a process [s] (None once it is gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _machine_busy_s() -> float:
+    """CPU seconds the whole machine spent not idle since boot (/proc/stat)."""
+    ticks = [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
+    return (sum(ticks) - ticks[3] - ticks[4]) / os.sysconf("SC_CLK_TCK")
+
+
+class CpuSampler(threading.Thread):
+    """Wall-stamped CPU seconds of every process of a session (and of the machine)."""
+
+    def __init__(self, ses: DdsSession, every: float = 0.05) -> None:
+        super().__init__(daemon=True)
+        self.ses, self.every = ses, every
+        self.samples: list[tuple[float, dict[str, float]]] = []
+        self.done = threading.Event()
+
+    def run(self) -> None:
+        while not self.done.wait(self.every) and not self.ses.closed:
+            cpu = {p.name: _proc_cpu_s(p.pid) for p in list(self.ses.procs)  # no poll():
+                   if p.returncode is None}  # the main thread reaps
+            cpu[MACHINE] = _machine_busy_s()
+            self.samples.append((time.time(), {k: v for k, v in cpu.items() if v is not None}))
+
+    def cores(self, t0: float, t1: float) -> dict[str, float]:
+        """CPU s per wall s of each process between wall times t0 and t1."""
+        inside = [s for s in self.samples if t0 <= s[0] <= t1]
+        if len(inside) < 2:
+            return {}
+        (ta, a), (tb, b) = inside[0], inside[-1]
+        return {k: (b[k] - a[k]) / (tb - ta) for k in b if k in a}
 
 
 @dataclass
@@ -32,6 +77,7 @@ class SuiteRun:
     rss_mb: dict[str, float] = field(default_factory=dict)  # peak RSS per node
     rss_series: dict[str, list[tuple[float, int]]] = field(default_factory=dict)
     cpu_s: dict[str, float] = field(default_factory=dict)
+    loop_cores: dict[str, float] = field(default_factory=dict)  # process -> CPU s / wall s
     error: str = ""
 
     @property
@@ -54,6 +100,8 @@ def run_suite(workdir: Path, duration: float, law: str = "fsmc", record: Path | 
     timeout = timeout if timeout is not None else 60.0 + duration * 1.5
     params = {"scenario.duration": float(duration), "controller.law": law}
     with DdsSession(workdir, name) as ses:
+        sampler = CpuSampler(ses)
+        sampler.start()
         nodes = {}
         if record is not None:
             nodes["recorder"] = ses.node("recorder", params, pre_args=["--out", str(record)])
@@ -68,12 +116,15 @@ def run_suite(workdir: Path, duration: float, law: str = "fsmc", record: Path | 
         if record is not None and finished:
             ses.wait(nodes["recorder"], 15.0)  # ends itself after the final status
         time.sleep(0.2)  # let the last samples settle before SIGINT
+        sampler.done.set()
         ses.stop()
         lines = log_times(sim.stderr() + sim.stdout(), "sim_node")
         t0, t1 = first_time(lines, *START_TEXT), first_time(lines, *DONE_TEXT)
         ok = finished and sim.rc == 0 and t0 is not None and t1 is not None
         run = SuiteRun(duration, steps, ok, sim.wall,
                        (t1 - t0) if (t0 is not None and t1 is not None) else None)
+        if ok:
+            run.loop_cores = sampler.cores(t0, t1)
         for key, p in nodes.items():
             run.rss_mb[key] = p.peak_rss_mb
             run.rss_series[key] = p.rss_samples

@@ -6,7 +6,8 @@
 4. recorder throughput (lossless msg/s, against the SingleThreadedExecutor in the same run)
    and the evaluator's time for the 100 s bag;
 5. the live view (issue 13): lockstep with scene_node + live_bridge + one Foxglove client
-   against the suite alone, interleaved (its own section of docs/benchmarks.md).
+   against the suite alone, interleaved, with every process's CPU inside the timed loop
+   (its own section of docs/benchmarks.md).
 
 Every figure is a median of repeated runs (the spread is printed); every ratio is against a
 baseline measured in this run. ``--quick`` runs tiny sizes to check that everything works
@@ -68,7 +69,7 @@ class Sizes:
     flood_seconds: float
     eval_repeats: int
     live_duration: float = 20.0  # s per lockstep run of the live comparison
-    live_repeats: int = 3
+    live_repeats: int = 5
 
 
 FULL = Sizes(100.0, 5, 20000, 5, 10000, 3, 20.0, 3, True,
@@ -301,26 +302,65 @@ def bench_bags(res: Results, z: Sizes, quick: bool, work: Path, bag: Path | None
 # ------------------------------------------------------------------ 5. live view
 
 
+SUITE_NODES = ("sim_node", "los_guidance_node", "fsmc_controller_node")
+LIVE_PROCS = ("scene_node", "live_bridge", "live_client")
+LIVE_LABELS = {
+    "alone": "baseline: lockstep suite alone",
+    "scene": "the suite with scene_node (its scene publisher, as with --record)",
+    "layout": "with scene_node + live_bridge + 1 client showing the layout",
+    "all": "  the same, the client subscribed to every channel",
+    "uncapped": "  the layout with the bridge's rate cap off (live.max_rate 0)",
+}
+
+
 def bench_live(res: Results, z: Sizes, quick: bool, work: Path) -> None:
     log(f"\n== {S5}")
-    sets = []
-    for i in range(z.live_repeats):  # interleaved: drift hits all three alike
-        runs = live.run_pair(work, z.live_duration, i)
+    sets, frames = [], []
+    for i in range(z.live_repeats):  # interleaved: drift hits every variant alike
+        runs, got = live.run_set(work, z.live_duration, i)
         sets.append(runs)
+        frames.append(got)
         log("  " + ", ".join(f"{k} RTF {r.rtf:.2f}" for k, r in runs.items()))
-    for key, label in (("alone", "baseline: lockstep suite alone"),
-                       ("layout", "with scene_node + live_bridge + 1 client showing the layout"),
-                       ("all", "  the same, the client subscribed to every channel")):
+    for key, label in LIVE_LABELS.items():
         rtf = [s[key].rtf for s in sets]
         res.add(S5, f"{label}: real-time factor", median(rtf), "x real time",
                 noise=spread(rtf))
-    for key, target in (("layout", ">= 0.9"), ("all", "")):
-        ratio = [s[key].rtf / s["alone"].rtf for s in sets]
-        res.add(S5, f"ratio RTF with the live view ({key} topics) / alone (per set)",
-                median(ratio), "x", target=target, noise=spread(ratio),
-                ok=_ok(quick, median(ratio) >= 0.9) if target else None)
+    # the issue's target: the live node and one client against the suite without them; the
+    # suite publishes its scene (scene_node, also started by --record) in both
+    for key, base, target in (("layout", "scene", ">= 0.9"), ("layout", "alone", ""),
+                              ("all", "scene", ""), ("uncapped", "scene", ""),
+                              ("scene", "alone", "")):
+        ratio = [s[key].rtf / s[base].rtf for s in sets]
+        res.add(S5, f"ratio RTF {key} / {base} (per set)", median(ratio), "x", target=target,
+                noise=spread(ratio), ok=_ok(quick, median(ratio) >= 0.9) if target else None)
+    for key in ("scene", *live.VARIANTS):  # where the CPU goes, inside the timed loop
+        for proc in LIVE_PROCS if key != "scene" else LIVE_PROCS[:1]:
+            cores = [s[key].loop_cores.get(proc, math.nan) for s in sets]
+            res.add(S5, f"  {key}: {proc} CPU in the loop", median(cores), "cores",
+                    noise=spread(cores))
+        if key != "scene":
+            rate = [sum(f[key].values()) / s[key].loop_wall for s, f in zip(sets, frames)]
+            res.add(S5, f"  {key}: frames the client received per wall s of the loop",
+                    median(rate), "frames/s", noise=spread(rate),
+                    note="counted by the client, not decoded")
+    for key in LIVE_LABELS:  # the extra DDS readers' cost on the suite's own writers
+        per_step = [sum(s[key].loop_cores.get(n, math.nan) for n in SUITE_NODES)
+                    * s[key].loop_wall / s[key].steps * 1e3 for s in sets]
+        res.add(S5, f"suite nodes' CPU per lockstep step, {key}", median(per_step), "ms",
+                noise=spread(per_step))
+    busy = [s[k].loop_cores.get(dds_lockstep.MACHINE, math.nan) for s in sets for k in s]
     res.note(S5, "layout topics: " + ", ".join(live.layout_topics()))
-    res.raw["live"] = [{k: r.rtf for k, r in s.items()} for s in sets]
+    res.note(S5, "the client receives and counts every frame but does not decode payloads: "
+                 "a Foxglove client decodes on the user's machine. It runs on this machine's "
+                 "cores here, a real one does not: scene_node and live_bridge are what stays "
+                 "on the machine of the suite")
+    res.note(S5, "live.max_rate (default 30 Hz per topic, wall time): capped topics are read "
+                 "by a best-effort depth-1 reader polled when due, so messages over the cap "
+                 "never reach Python; 'uncapped' reads and forwards every message")
+    res.note(S5, f"whole machine busy during the loops: {fmt(median(busy))} of {os.cpu_count()} "
+                 f"cores (median; {spread(busy)}): other engineers' jobs share this machine")
+    res.raw["live"] = [{k: {"rtf": r.rtf, "loop_cores": r.loop_cores, "frames": f.get(k)}
+                        for k, r in s.items()} for s, f in zip(sets, frames)]
 
 
 # ------------------------------------------------------------------ report

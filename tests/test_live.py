@@ -174,10 +174,25 @@ def pitch(q) -> float:
     return 2.0 * math.atan2(q.y, q.w)
 
 
+def frames_until_last_state(client: Client, sub: int, bag, runner: DdsRunner
+                             ) -> tuple[list[bytes], list[bytes]]:
+    """The bag's /auv/state payloads, and the client's once the bag's last state came through."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    states = bag_raw(bag, STATE_TOPIC)
+    last = store.deserialize_cdr(states[-1], "nav_msgs/msg/Odometry").header.stamp
+    got: list[bytes] = []
+    for _ in range(int(TIMEOUT / 0.05)):  # until the bag's last state came through
+        got = [p for s, _t, p in client.frames if s == sub]
+        if got and store.deserialize_cdr(got[-1], "nav_msgs/msg/Odometry").header.stamp == last:
+            return states, got
+        threading.Event().wait(0.05)
+    raise AssertionError(f"client got {len(got)} of {len(states)} states\n{runner.logs()}")
+
+
 def test_live_view_of_a_lockstep_run(runner: DdsRunner, tmp_path) -> None:
     duration = 3.0
     cfg = load_params_file(default_config_path(), {"scenario.duration": duration})
-    params = live_params(**{"scenario.duration": duration})
+    params = live_params(**{"scenario.duration": duration, "live.max_rate": 0.0})  # no cap
     bag = tmp_path / "bag"
     rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
     scene = runner.node("scene_node", params)
@@ -190,17 +205,7 @@ def test_live_view_of_a_lockstep_run(runner: DdsRunner, tmp_path) -> None:
         # recorder, scene_node and (once the client's subscription reached it) the bridge
         lockstep(runner, params, extra_subscribers=3)
         assert runner.wait(rec, 30.0) and rec.rc == 0, runner.logs()
-        states = bag_raw(bag, STATE_TOPIC)
-        last = store.deserialize_cdr(states[-1], "nav_msgs/msg/Odometry").header.stamp
-        deadline_ok = False
-        for _ in range(int(TIMEOUT / 0.05)):  # until the bag's last state came through
-            got = [p for s, _t, p in client.frames if s == sub]
-            if got and store.deserialize_cdr(got[-1], "nav_msgs/msg/Odometry").header.stamp \
-                    == last:
-                deadline_ok = True
-                break
-            threading.Event().wait(0.05)
-        assert deadline_ok, f"client got {len(got)} of {len(states)} states\n{runner.logs()}"
+        states, got = frames_until_last_state(client, sub, bag, runner)
     finally:
         client.close()
     assert client.error is None, client.error
@@ -289,6 +294,108 @@ def check_scene(cfg: dict, contents: dict) -> None:
         assert v.x == pytest.approx(math.hypot(fe.x, fe.z), abs=1e-9)  # s_e
         assert v.y == pytest.approx(fe.y, abs=1e-12)  # nu_e
         assert v.z == pytest.approx(math.hypot(u, w) - cfg["guidance.U_d"], abs=1e-12)
+
+
+# ------------------------------------------------------------------ the rate cap
+
+
+def test_rate_cap_spacing_newest_kept_and_exemptions() -> None:
+    """RateCap as live_bridge drives it (a depth-1 reader holding the newest sample, taken
+    by a timer every half period when due), on random arrival times: forwarded messages
+    are >= one period apart, in order, each the newest by then, the last one among them,
+    at the cap's rate; 0 and exempt topics are not capped; a negative live.max_rate is a
+    bad parameter."""
+    import numpy as np
+    from auv_common.config import ConfigError, validate
+    from auv_live.bridge import RateCap
+
+    period = 50_000_000  # ns: 20 Hz
+    rng = np.random.default_rng(13)
+    arrivals = np.cumsum(rng.exponential(4e6, 2000)).astype(int)  # ~250 msg/s, bursts
+    polls = np.arange(0, int(arrivals[-1]) + 2 * period, period // 2)  # the node's timer
+    events = sorted([(int(t), 0, i) for i, t in enumerate(arrivals)]
+                    + [(int(t), 1, -1) for t in polls])
+    cap = RateCap(1e9 / period, exempt=["/sim/status"])
+    assert cap.capped("/auv/state") and not cap.capped("/sim/status")
+    newest, sent = None, []  # the reader's one sample; (ns, message index) forwarded
+    for t, kind, i in events:
+        if kind == 0:
+            newest = i  # depth 1: a new sample replaces the one not taken
+        elif newest is not None and cap.due("/auv/state", t):
+            cap.sent("/auv/state", t)
+            sent.append((t, newest))
+            newest = None
+    times, idx = [t for t, _ in sent], [m for _, m in sent]
+    assert all(b - a >= period for a, b in zip(times, times[1:]))
+    assert idx == sorted(set(idx)) and idx[-1] == len(arrivals) - 1  # in order, last one out
+    assert list(np.searchsorted(arrivals, times, side="right") - 1) == idx  # the newest
+    span = (arrivals[-1] - arrivals[0]) / period
+    assert 0.9 * span <= len(sent) <= span + 2  # the cap's rate, not far below it
+    assert not RateCap(0.0).capped("/auv/state")
+    with pytest.raises(ConfigError, match="live.max_rate"):
+        validate({"live.max_rate": -1.0}, ["live.max_rate"])
+
+
+def test_stamp_read_off_cdr_bytes_matches_rclpy() -> None:
+    """ros_io.cdr_header_stamp_ns (scene_node decodes only what it samples) against
+    rclpy's own deserialization, for both stamped inputs of scene_node."""
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    from auv_common import ros_io
+
+    for msg_type in (ros_io.Odometry, ros_io.PointStamped):
+        for t_ns in (0, 1, 999_999_999, 1_000_000_000, 123_456_789_012, 2**31 * 10**9 - 1):
+            m = msg_type()
+            ros_io.set_stamp(m.header.stamp, t_ns)
+            m.header.frame_id = "world_ned"
+            data = serialize_message(m)
+            back = deserialize_message(data, msg_type).header.stamp
+            assert ros_io.cdr_header_stamp_ns(data) == back.sec * 10**9 + back.nanosec == t_ns
+    big_endian = bytes([0, 0, 0, 0]) + struct.pack(">iI", 12, 34) + bytes(8)  # CDR_BE
+    assert ros_io.cdr_header_stamp_ns(big_endian) == 12 * 10**9 + 34
+
+
+def test_capped_view_is_a_subset_of_the_bag_at_most_max_rate(runner: DdsRunner,
+                                                               tmp_path) -> None:
+    """With live.max_rate the client gets /auv/state frames that are the bag's own bytes,
+    in order, its last state among them (the newest is kept), spaced >= 1 / max_rate by
+    the frames' log times; /sim/status is never dropped."""
+    max_rate, duration = 20.0, 3.0
+    params = live_params(**{"scenario.duration": duration, "live.max_rate": max_rate})
+    bag = tmp_path / "bag"
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    bridge, url = start_bridge(runner, params)
+    client = Client(url)
+    try:
+        from auv_common.ros_io import SUITE_TOPICS, TOPIC_STATUS
+        subs = client.subscribe([STATE_TOPIC, TOPIC_STATUS], expect=len(SUITE_TOPICS))
+        *_, sim = lockstep(runner, params, extra_subscribers=2)  # recorder, bridge
+        assert runner.wait(rec, 30.0) and rec.rc == 0, runner.logs()
+        states, got = frames_until_last_state(client, subs[STATE_TOPIC], bag, runner)
+        statuses = bag_raw(bag, TOPIC_STATUS)
+        for _ in range(int(TIMEOUT / 0.05)):  # the final status follows the last state
+            if len([f for f in client.frames if f[0] == subs[TOPIC_STATUS]]) >= len(statuses):
+                break
+            threading.Event().wait(0.05)
+    finally:
+        client.close()
+    assert client.error is None, client.error
+    assert bridge.running, runner.logs()
+
+    position = {p: i for i, p in enumerate(states)}  # payloads are unique (stamps differ)
+    assert all(p in position for p in got), "a frame that is not a state of the bag"
+    order = [position[p] for p in got]
+    assert order == sorted(set(order)) and order[-1] == len(states) - 1
+    stamps = [t for s, t, _p in client.frames if s == subs[STATE_TOPIC]]
+    period = round(1e9 / max_rate)
+    gaps = [b - a for a, b in zip(stamps, stamps[1:])]
+    assert min(gaps) >= period, min(gaps)  # the cap, by the bridge's own frame times
+    offered = len(states) / loop_wall(sim)  # states per wall s, as observed in this run
+    print(f"\nLIVE-CAP: {len(got)} of {len(states)} states at {offered:.0f}/s offered, "
+          f"min gap {min(gaps) / 1e6:.1f} ms")
+    if offered > 2 * max_rate:  # a loop faster than the cap had states dropped
+        assert len(got) < len(states), (len(got), len(states), offered)
+    assert [p for s, _t, p in client.frames if s == subs[TOPIC_STATUS]] == statuses
 
 
 # ------------------------------------------------------------------ a frozen client

@@ -111,6 +111,7 @@
       port: 8765             # 0: any free port (the node logs the URL)
       topics: all            # all | scene (the /scene/* topics only)
       backlog: 1024          # messages per client; a slow client loses the oldest
+      max_rate: 30.0         # Hz wall per topic forwarded (newest kept); 0: every message
     scene:                   # scene_node (auv_live): /scene/* for viewers, world_ned
       rate: 20.0             # Hz in sim time
       path_step: 0.25        # m of s between path samples

@@ -216,6 +216,10 @@ def _build_schema() -> dict[str, ParamSpec]:
         ParamSpec("live.backlog", int,
                   "live_bridge: messages queued per client before the oldest is dropped",
                   lo=1, hi=1_000_000),
+        ParamSpec("live.max_rate", float,
+                  "live_bridge: most messages per topic and wall second forwarded; more are "
+                  "dropped at the bridge, the newest kept (/sim/status, /suite/events and "
+                  "/scene/path never; 0: every message) [Hz]", lo=0.0, hi=100_000.0),
         ParamSpec("scene.rate", float, "scene_node: marker rate in sim time [Hz]",
                   lo=0.0, lo_open=True, hi=1000.0),
         ParamSpec("scene.path_step", float, "scene_node: path sampling step in s [m]",

@@ -26,6 +26,7 @@ import this module. Field mapping (also in the README interface table):
 from __future__ import annotations
 
 import math
+import struct
 from typing import Sequence
 
 from builtin_interfaces.msg import Time
@@ -86,6 +87,10 @@ SUITE_TOPICS: dict[str, type] = {
     **SCENE_TOPICS,
 }
 
+# Rare topics whose every message is a distinct fact for a viewer: the live bridge's rate
+# cap (live.max_rate) never drops them.
+UNCAPPED_TOPICS = (TOPIC_STATUS, TOPIC_EVENTS, TOPIC_SCENE_PATH)
+
 # Lockstep needs every message: reliable, and deep enough (writer and reader history) that
 # a slow reader (the recorder during a chunk flush) catches up instead of losing samples.
 # Publishers keep their last 1000 samples for late joiners (TRANSIENT_LOCAL): the recorder
@@ -103,6 +108,11 @@ QOS_RECORD = QOS_PUBLISH  # the recorder's subscriptions: history from late-matc
 QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# A viewer's rate-capped reader (live_bridge): the newest sample only, best effort, so the
+# writers never wait or resend for it and samples over the cap are dropped inside DDS.
+QOS_VIEWER = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                        reliability=ReliabilityPolicy.BEST_EFFORT,
+                        durability=DurabilityPolicy.VOLATILE)
 # The reference path is published once per run: latched, the last sample only.
 QOS_SCENE_PATH = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                             reliability=ReliabilityPolicy.RELIABLE,
@@ -136,6 +146,14 @@ def clock_msg(t_ns: int) -> Clock:
 def fill_clock(m: Clock, t_ns: int) -> Clock:
     set_stamp(m.clock, t_ns)
     return m
+
+
+def cdr_header_stamp_ns(data: bytes) -> int:
+    """header.stamp [ns] of a serialized message whose first field is a std_msgs/Header,
+    read off the CDR bytes without deserializing: a 4-byte encapsulation header (byte 1
+    odd: little-endian), then int32 sec and uint32 nanosec."""
+    sec, nanosec = struct.unpack_from("<iI" if data[1] & 1 else ">iI", data, 4)
+    return sec * 1_000_000_000 + nanosec
 
 
 def set_stamp(stamp: Time, t_ns: int) -> None:

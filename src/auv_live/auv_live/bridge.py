@@ -66,6 +66,32 @@ class Demand:
             return {t for t, n in self._count.items() if n > 0}
 
 
+class RateCap:
+    """Per-topic forwarding cap in wall time: at most one message per ``1 / max_rate`` s and
+    topic. The node reads a capped topic through a DDS reader that keeps only the newest
+    sample and takes it when :meth:`due` says the topic's period is over, so messages over
+    the cap are dropped before any Python or SDK call and the newest is what goes out
+    (a stream's last message too). ``max_rate`` 0 and the ``exempt`` topics are not capped
+    (every message forwarded). Times are ns of the clock that stamps the frames' log time,
+    so their spacing shows the cap; a clock stepped back restarts the period."""
+
+    def __init__(self, max_rate: float, exempt: Iterable[str] = ()) -> None:
+        self.period_ns = round(1e9 / max_rate) if max_rate > 0 else 0
+        self.exempt = frozenset(exempt)
+        self._last: dict[str, int] = {}  # topic -> ns of its last forwarded message
+
+    def capped(self, topic: str) -> bool:
+        return bool(self.period_ns) and topic not in self.exempt
+
+    def due(self, topic: str, now_ns: int) -> bool:
+        """True when ``topic`` may forward a message at ``now_ns``."""
+        last = self._last.get(topic)
+        return last is None or not 0 <= now_ns - last < self.period_ns
+
+    def sent(self, topic: str, now_ns: int) -> None:
+        self._last[topic] = now_ns
+
+
 def start_server(host: str, port: int, backlog: int, listener: Demand,
                  name: str = "auv live_bridge") -> foxglove.WebSocketServer:
     """Start the Foxglove WebSocket server; a busy port or bad address is a ConfigError."""

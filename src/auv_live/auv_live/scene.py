@@ -85,6 +85,11 @@ class SceneSampler:
             self.states, self.targets = {}, {}
         return t_ns >= self.next_ns
 
+    def wants(self, t_ns: int) -> bool:
+        """Whether a message of stamp ``t_ns`` can take part in a sample (the others need
+        not be decoded: add_state / add_target would ignore them)."""
+        return self._due(t_ns)
+
     def add_state(self, t_ns: int, state: Sequence[float]) -> Scene | None:
         if self._due(t_ns):
             self.states[t_ns] = tuple(state)

@@ -4,18 +4,26 @@ Publishes /scene/path (nav_msgs/Path, transient local) once at start, and, at
 ``scene.rate`` Hz of sim time, /scene/markers (visualization_msgs/MarkerArray: hull-sized
 vehicle along its pitch, virtual target, LOS line to the aim point) and /scene/errors
 (s_e, nu_e, U_e), all in world_ned, from /auv/state and /guidance/virtual_target of one
-stamp. Nothing in the loop waits for it.
+stamp. Nothing in the loop waits for it. To keep its CPU off the loop's shared cores
+(docs/benchmarks.md, live view) it takes both inputs as raw CDR in batches every
+``POLL_PERIOD`` s of wall time (auv_live.readers: no executor dispatch per message), merges
+them in stamp order, reads each stamp off the bytes and decodes only the messages a sample
+needs (one per period).
 """
 
 from __future__ import annotations
 
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from rclpy.clock import Clock, ClockType
+from rclpy.serialization import deserialize_message
 
 from auv_common import ros_io
+from auv_live.readers import PolledReaders, by_stamp, take_all
 from auv_live.scene import path_from_run, sampler_from_config
 
 PARAMS = ("scene", "path", "guidance.s0", "guidance.U_d", "guidance.delta_z",
           "scenario.duration")
+POLL_PERIOD = 0.05  # s wall between batches (the readers keep 1000 messages each)
 
 
 class SceneNode(SuiteNode):
@@ -32,20 +40,31 @@ class SceneNode(SuiteNode):
         self.errors = ros_io.scene_errors_msg()
         samples = path_from_run(cfg)
         pubs[ros_io.TOPIC_SCENE_PATH].publish(ros_io.path_msg(0, samples))
-        self.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, self.on_state,
-                                 ros_io.QOS_RELIABLE)
-        self.create_subscription(ros_io.PointStamped, ros_io.TOPIC_VIRTUAL_TARGET,
-                                 self.on_target, ros_io.QOS_RELIABLE)
+        self.readers = PolledReaders("scene_node_reader")
+        self.inputs = [self.readers.subscribe(ros_io.Odometry, ros_io.TOPIC_STATE,
+                                              ros_io.QOS_RELIABLE),
+                       self.readers.subscribe(ros_io.PointStamped, ros_io.TOPIC_VIRTUAL_TARGET,
+                                              ros_io.QOS_RELIABLE)]
+        self.create_timer(POLL_PERIOD, self.poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"path: {len(samples)} poses; scene at "
                                f"{cfg['scene.rate']:g} Hz sim time")
 
-    def on_state(self, msg: ros_io.Odometry) -> None:
-        t_ns = ros_io.stamp_ns(msg.header.stamp)
-        self.publish(t_ns, self.sampler.add_state(t_ns, ros_io.state_from_msg(msg)))
+    def poll(self) -> None:
+        """Every state and virtual target received since the last poll, in stamp order."""
+        batches = [list(take_all(sub)) for sub in self.inputs]
+        for t_ns, kind, data in by_stamp(batches):
+            if not self.sampler.wants(t_ns):
+                continue
+            if kind == 0:  # self.inputs[0]: /auv/state
+                msg = deserialize_message(data, ros_io.Odometry)
+                scene = self.sampler.add_state(t_ns, ros_io.state_from_msg(msg))
+            else:
+                p = deserialize_message(data, ros_io.PointStamped).point
+                scene = self.sampler.add_target(t_ns, p.y, p.x, p.z)
+            self.publish(t_ns, scene)
 
-    def on_target(self, msg: ros_io.PointStamped) -> None:
-        t_ns, p = ros_io.stamp_ns(msg.header.stamp), msg.point
-        self.publish(t_ns, self.sampler.add_target(t_ns, p.y, p.x, p.z))
+    def close(self) -> None:
+        self.readers.close()
 
     def publish(self, t_ns: int, scene) -> None:
         if scene is None or not ros_io.all_finite(scene):
