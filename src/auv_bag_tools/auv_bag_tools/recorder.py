@@ -156,7 +156,7 @@ def main(args: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="recorder", description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, required=True, help="bag folder to create")
     ap.add_argument("--flush", type=float, default=0.5, help="chunk flush period [s wall]")
-    ap.add_argument("--grace", type=float, default=0.5,
+    ap.add_argument("--grace", type=float, default=0.25,
                     help="seconds to keep recording after the run ends")
     opts = ap.parse_args(remove_ros_args(argv)[1:])
     if opts.out.exists():
