@@ -33,7 +33,7 @@ from auv_live.bridge import (
     select_topics,
     start_server,
 )
-from auv_live.readers import PolledReaders, take
+from auv_live.readers import PolledReaders, on_wall_time, take
 
 PARAMS = ("live",)
 APPLY_PERIOD = 0.05  # s wall, longest between applying client (un)subscriptions to DDS
@@ -42,6 +42,7 @@ APPLY_PERIOD = 0.05  # s wall, longest between applying client (un)subscriptions
 class LiveBridge(SuiteNode):
     def __init__(self) -> None:
         super().__init__("live_bridge")
+        on_wall_time(self)  # its clock is the frames' log time, never /clock
         cfg = declare_and_validate(self, PARAMS)
         topics = select_topics(cfg["live.topics"], ros_io.SUITE_TOPICS, ros_io.SCENE_TOPICS)
         self.types = {t: ros_io.SUITE_TOPICS[t] for t in topics}

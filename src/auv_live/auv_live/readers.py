@@ -1,5 +1,6 @@
-"""Subscriptions that no executor dispatches: their owner takes the raw messages in batches
-from a timer, as rclpy.wait_for_message takes from its own subscription.
+"""A viewer's nodes on a CPU diet: subscriptions that no executor dispatches (their owner
+takes the raw messages in batches from a timer, as rclpy.wait_for_message takes from its
+own subscription), and nodes kept off sim time (no /clock subscription).
 
 The executor's per-message dispatch (an event, a spin, a Python callback) costs about twice
 what DDS itself costs to deliver a sample (docs/benchmarks.md, live view); a viewer's nodes
@@ -13,17 +14,27 @@ import heapq
 from typing import Iterable, Iterator
 
 import rclpy
+from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 
 from auv_common import ros_io
 
 
+def on_wall_time(node: Node) -> None:
+    """Take ``node`` off sim time. The params file's ``/**: use_sim_time: true`` gives every
+    node a /clock subscription, one message per lockstep step that a viewer's node (wall
+    time and message stamps only) would wake for and never use."""
+    node.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, False)])
+
+
 class PolledReaders:
-    """Raw subscriptions on a node of their own (``name``) that is never spun."""
+    """Raw subscriptions on a node of their own (``name``, on wall time) that is never spun."""
 
     def __init__(self, name: str) -> None:
         self.node = rclpy.create_node(name)
+        on_wall_time(self.node)
 
     def subscribe(self, msg_type: type, topic: str, qos: QoSProfile) -> Subscription:
         return self.node.create_subscription(msg_type, topic, _never_called, qos, raw=True)

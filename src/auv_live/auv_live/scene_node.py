@@ -18,7 +18,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.serialization import deserialize_message
 
 from auv_common import ros_io
-from auv_live.readers import PolledReaders, by_stamp, take_all
+from auv_live.readers import PolledReaders, by_stamp, on_wall_time, take_all
 from auv_live.scene import path_from_run, sampler_from_config
 
 PARAMS = ("scene", "path", "guidance.s0", "guidance.U_d", "guidance.delta_z",
@@ -29,6 +29,7 @@ POLL_PERIOD = 0.05  # s wall between batches (the readers keep 1000 messages eac
 class SceneNode(SuiteNode):
     def __init__(self) -> None:
         super().__init__("scene_node")
+        on_wall_time(self)  # sim time comes in the stamps; its timer is wall time
         cfg = declare_and_validate(self, PARAMS)
         self.sampler = sampler_from_config(cfg)
         pubs = {topic: self.create_publisher(msg_type, topic, ros_io.qos_for(topic, "publish"))
