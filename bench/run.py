@@ -350,6 +350,10 @@ def bench_live(res: Results, z: Sizes, quick: bool, work: Path) -> None:
                 noise=spread(per_step))
     busy = [s[k].loop_cores.get(dds_lockstep.MACHINE, math.nan) for s in sets for k in s]
     res.note(S5, "layout topics: " + ", ".join(live.layout_topics()))
+    res.note(S5, "the target is judged against 'scene': the issue compares the suite with and "
+                 "without the live node and its client, and the scene topics are the suite's "
+                 "own (scene_node runs with --record too); 'layout / alone' also charges "
+                 "scene_node to the view")
     res.note(S5, "the client receives and counts every frame but does not decode payloads: "
                  "a Foxglove client decodes on the user's machine. It runs on this machine's "
                  "cores here, a real one does not: scene_node and live_bridge are what stays "

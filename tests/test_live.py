@@ -403,7 +403,7 @@ def test_capped_view_is_a_subset_of_the_bag_at_most_max_rate(runner: DdsRunner,
 
 def test_a_client_that_never_reads_does_not_stall_the_run(runner: DdsRunner) -> None:
     """Same run twice, bridge up: without a client, then with a client subscribed to what
-    the layout shows (full-rate wrench and gains, the scene) that never reads. The second
+    the layout shows (wrench, gains and the scene, at live.max_rate) that never reads. The second
     run completes at a real-time factor >= 0.9x the first (each judged by the sim's own
     loop time): the bridge drops for the frozen client instead of holding the suite."""
     from auv_common.ros_io import SUITE_TOPICS
