@@ -57,6 +57,7 @@ class SuiteNode(Node):
 
 
 TEARDOWN_WATCHDOG = 3.0  # s from the end of a node's work to a forced exit (see run_node)
+WATCHDOG_ENV = "AUV_TEARDOWN_WATCHDOG"  # seconds, 0: off (to attach a debugger to a stall)
 EXECUTOR_ENV = "AUV_EXECUTOR"
 DEFAULT_EXECUTOR = "events"  # docs/benchmarks.md: 1.4-2.0x the lockstep rate of "single"
 
@@ -128,7 +129,9 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         # The node's work is saved; what is left is DDS teardown and interpreter exit. Should
         # that ever stall (a recorder was once seen alive long after closing its bag), a C
         # thread prints every thread's stack and ends the process with exit code 1.
-        faulthandler.dump_traceback_later(TEARDOWN_WATCHDOG, exit=True)
+        watchdog = float(os.environ.get(WATCHDOG_ENV, TEARDOWN_WATCHDOG))
+        if watchdog > 0:
+            faulthandler.dump_traceback_later(watchdog, exit=True)
         executor.shutdown()
         node.destroy_node()
         context = node.context
