@@ -87,7 +87,12 @@ trap on_signal INT TERM
 ROSARGS=(--ros-args --params-file "$CONFIG" "${LIVE[@]}" "${EXTRA[@]}")
 WAIT=2
 if [ -n "$RECORD" ]; then
-  start auv_bag_tools recorder --out "$RECORD" "${ROSARGS[@]}"
+  # the recorder subscribes to the state (which lets the sim start) only once it has matched
+  # the writers of every other node of the run: nothing of the run's start is lost to discovery
+  start auv_bag_tools recorder --out "$RECORD" --wait-for /clock /sim/status /cmd/wrench \
+      /controller/gains /guidance/los /guidance/reference /guidance/feedforward \
+      /guidance/frenet_error /guidance/virtual_target /scene/path /scene/markers /scene/errors \
+      "${ROSARGS[@]}"
   REC_PID="${PIDS[-1]}"
   WAIT=3
 fi

@@ -81,7 +81,9 @@ def run_lockstep(runner: DdsRunner, bag: Path, params: Mapping[str, object],
     Asserts that the sim and recorder exit 0 by themselves; stops guidance and controller.
     """
     params = dict(params)
-    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag), "--wait-for",
+                                                    CLOCK_TOPIC, WRENCH_TOPIC, GAINS_TOPIC,
+                                                    *GUIDANCE_TOPICS])
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
     sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})

@@ -158,3 +158,10 @@ def test_messages_with_another_layout_fall_back_to_rosbags(good_bag: Path, tmp_p
     fast, ref = read_bag(out), _rosbags_contents(out)
     assert fast.rows["/auv/state"] == ref.rows["/auv/state"]
     assert fast.counts == ref.counts
+
+
+def test_recorder_rejects_an_unknown_wait_for_topic(tmp_path: Path) -> None:
+    r = subprocess.run([str(BIN / "recorder"), "--out", str(tmp_path / "bag"), "--wait-for",
+                        "/not/a/topic"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "--wait-for /not/a/topic" in r.stderr, r.stderr
+    assert not (tmp_path / "bag").exists()

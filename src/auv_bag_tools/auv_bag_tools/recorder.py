@@ -75,7 +75,8 @@ class RecorderNode(SuiteNode):
 
     MATCH_WAIT = 5.0  # s after the grace at most, waiting for writers still unmatched
 
-    def __init__(self, out: Path, flush_period: float, grace: float) -> None:
+    def __init__(self, out: Path, flush_period: float, grace: float,
+                 wait_for: tuple[str, ...] = ()) -> None:
         super().__init__("recorder")
         run_info = declare_and_validate(self, RUN_INFO)
         self.bag = BagWriter(out, ros_io.SUITE_TOPICS,
@@ -84,13 +85,14 @@ class RecorderNode(SuiteNode):
         self.done_at: float | None = None
         self.matched = dict.fromkeys(ros_io.SUITE_TOPICS, 0)  # matched writers per topic
         self.last_match = time.monotonic()
-        for topic, msg_type in ros_io.SUITE_TOPICS.items():
-            events = SubscriptionEventCallbacks(
-                matched=lambda info, topic=topic: self.on_matched(topic, info.current_count))
-            self.create_subscription(msg_type, topic,
-                                     lambda data, topic=topic: self.on_raw(topic, data),
-                                     ros_io.qos_for(topic, "record"), raw=True,
-                                     event_callbacks=events)
+        # With wait_for, /auv/state is subscribed last, once every topic in it has a matched
+        # writer: a lockstep sim counts this recorder among its state subscribers, so the run
+        # cannot start before the recorder has matched the other nodes' writers. Without it a
+        # loaded machine matched a writer more than its 1000-sample history late.
+        self.wait_for = tuple(wait_for)
+        for topic in ros_io.SUITE_TOPICS:
+            if topic != ros_io.TOPIC_STATE or not self.wait_for:
+                self.subscribe(topic)
         self.receiving = False
         self.sim_seen = False  # a /sim/status writer was matched once
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -98,10 +100,23 @@ class RecorderNode(SuiteNode):
         self.create_timer(0.05, self.on_tick, clock=self.steady)
         self.get_logger().info(f"recording {len(ros_io.SUITE_TOPICS)} topics to {out}")
 
+    def subscribe(self, topic: str) -> None:
+        events = SubscriptionEventCallbacks(
+            matched=lambda info: self.on_matched(topic, info.current_count))
+        self.create_subscription(ros_io.SUITE_TOPICS[topic], topic,
+                                 lambda data: self.on_raw(topic, data),
+                                 ros_io.qos_for(topic, "record"), raw=True,
+                                 event_callbacks=events)
+
     def on_matched(self, topic: str, count: int) -> None:
         if count > self.matched[topic]:
             self.last_match = time.monotonic()
         self.matched[topic] = count
+        if self.wait_for and all(self.matched[t] for t in self.wait_for):
+            self.wait_for = ()
+            self.get_logger().info("writers matched on every --wait-for topic; subscribing "
+                                   f"to {ros_io.TOPIC_STATE}")
+            self.subscribe(ros_io.TOPIC_STATE)
 
     def on_raw(self, topic: str, data: bytes) -> None:
         self.bag.write(topic, time.time_ns(), data)
@@ -158,10 +173,19 @@ def main(args: list[str] | None = None) -> int:
     ap.add_argument("--flush", type=float, default=0.5, help="chunk flush period [s wall]")
     ap.add_argument("--grace", type=float, default=0.25,
                     help="seconds to keep recording after the run ends")
+    ap.add_argument("--wait-for", nargs="+", default=[], metavar="TOPIC",
+                    help="subscribe to /auv/state only once these topics have a matched writer "
+                         "(run_nodes.sh: every topic the run's other nodes publish)")
     opts = ap.parse_args(remove_ros_args(argv)[1:])
+    unknown = [t for t in opts.wait_for if t not in ros_io.SUITE_TOPICS or t == ros_io.TOPIC_STATE]
+    if unknown:
+        print(f"recorder: --wait-for {unknown[0]}: not a suite topic other than "
+              f"{ros_io.TOPIC_STATE}", file=sys.stderr)
+        return 2
     if opts.out.exists():
         print(f"recorder: --out {opts.out} exists already; refusing to overwrite",
               file=sys.stderr)
         return 2
     opts.out.parent.mkdir(parents=True, exist_ok=True)
-    return run_node(lambda: RecorderNode(opts.out, opts.flush, opts.grace), argv, drain=0.5)
+    return run_node(lambda: RecorderNode(opts.out, opts.flush, opts.grace,
+                                         tuple(opts.wait_for)), argv, drain=0.5)
