@@ -113,8 +113,9 @@
     live:                    # live_bridge (auv_live): Foxglove WebSocket server
       host: 127.0.0.1        # loopback only unless you name another address
       port: 8765             # 0: any free port (the node logs the URL)
-      topics: all            # all | comma-separated suite topics
+      topics: all            # all | scene (the /scene/* topics only)
       backlog: 1024          # messages per client; a slow client loses the oldest
+      max_rate: 30.0         # Hz wall per topic forwarded (newest kept); 0: every message
     scene:                   # scene_node (auv_live): /scene/* for viewers, world_ned
       rate: 20.0             # Hz in sim time
       path_step: 0.25        # m of s between path samples
