@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import faulthandler
+import gc
 import os
 import signal
 import sys
@@ -132,11 +133,17 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         watchdog = float(os.environ.get(WATCHDOG_ENV, TEARDOWN_WATCHDOG))
         if watchdog > 0:
             faulthandler.dump_traceback_later(watchdog, exit=True)
+        # The executor lets go of the node (its DDS callbacks included) and is gone before the
+        # node's entities are destroyed; then the context, and with it the DDS participant, is
+        # destroyed here, under the watchdog, not at interpreter exit where no watchdog runs.
+        executor.remove_node(node)
         executor.shutdown()
+        executor = None
+        gc.collect()
         node.destroy_node()
         context = node.context
-        node = executor = close = None  # drop every hold on the context, then destroy it:
-        rclpy.try_shutdown()    # the DDS participant goes here, under the watchdog, not at
-        context.destroy()       # interpreter exit where no watchdog runs
+        node = close = None
+        rclpy.try_shutdown()
+        context.destroy()
         faulthandler.cancel_dump_traceback_later()
     return code
