@@ -34,6 +34,15 @@ GAINS_TOPIC = "/controller/gains"
 GUIDANCE_TOPICS = ("/guidance/los", "/guidance/reference", "/guidance/feedforward",
                    "/guidance/frenet_error", "/guidance/virtual_target")
 STATE_COLUMNS = ("x", "z", "theta", "u", "w", "q")
+SCENE_TOPICS = ("/scene/path", "/scene/markers", "/scene/errors")
+
+
+def recorder_args(bag: Path, extra: Iterable[str] = ()) -> list[str]:
+    """``--out BAG --wait-for ...``: the recorder joins the state last, after the writers of the
+    sim, guidance and controller (and ``extra``) matched, so a lockstep sim that counts it among
+    its subscribers cannot start before the recorder can see the whole run."""
+    return ["--out", str(bag), "--wait-for", CLOCK_TOPIC, WRENCH_TOPIC, GAINS_TOPIC,
+            *GUIDANCE_TOPICS, *extra]
 
 
 class DdsRunner(ProcessRunner):
@@ -81,9 +90,7 @@ def run_lockstep(runner: DdsRunner, bag: Path, params: Mapping[str, object],
     Asserts that the sim and recorder exit 0 by themselves; stops guidance and controller.
     """
     params = dict(params)
-    rec = runner.node("recorder", params, pre_args=["--out", str(bag), "--wait-for",
-                                                    CLOCK_TOPIC, WRENCH_TOPIC, GAINS_TOPIC,
-                                                    *GUIDANCE_TOPICS])
+    rec = runner.node("recorder", params, pre_args=recorder_args(bag))
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
     sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})

@@ -35,6 +35,7 @@ from dds_helpers import (
     missing_steps,
     odom_state,
     read_mcap,
+    recorder_args,
     run_lockstep,
     stamp_ns,
 )
@@ -244,7 +245,7 @@ def test_realtime_mode_tracks_wall_clock(runner):
     params = {"sim.mode": "realtime", "sim.real_time_factor": 1.0,
               "scenario.duration": duration}
     bag = runner.workdir / "bag"
-    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    rec = runner.node("recorder", params, pre_args=recorder_args(bag))
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
     sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})  # recorder too
@@ -288,7 +289,7 @@ def test_realtime_mode_tracks_wall_clock(runner):
 def test_long_run_converges_and_sigint_stops_all(runner):
     params = {"scenario.duration": 1000.0}
     bag = runner.workdir / "bag"
-    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    rec = runner.node("recorder", params, pre_args=recorder_args(bag))
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
     sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})

@@ -16,7 +16,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 from auv_evaluation.bag import read_bag, trajectory
-from dds_helpers import PYTHON, RUN_NODES, VENV_BIN, DdsRunner, missing_steps
+from dds_helpers import (
+    PYTHON,
+    RUN_NODES,
+    VENV_BIN,
+    DdsRunner,
+    missing_steps,
+    recorder_args,
+)
 
 FAST = {"sim.wrench_timeout": 0.5}
 
@@ -111,6 +118,7 @@ def test_nan_messages_never_reach_the_actuators(runner, tmp_path):
     """Realtime run with NaN / inf states and wrenches injected: every wrench stays finite."""
     params = {"sim.mode": "realtime", "sim.real_time_factor": 2.0, "scenario.duration": 12.0}
     bag = tmp_path / "bag"
+    # no --wait-for: the injector counts the recorder among the state readers it waits for
     rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
@@ -150,6 +158,7 @@ def test_out_of_order_state_is_dropped_by_guidance(runner, tmp_path):
     assert src != INJECTOR
     params = {"sim.mode": "realtime", "sim.real_time_factor": 2.0, "scenario.duration": 5.0}
     bag = tmp_path / "bag"
+    # no --wait-for: the injector counts the recorder among the state readers it waits for
     rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
@@ -202,7 +211,7 @@ def test_lockstep_sim_can_abort_on_wrench_timeout(runner):
 def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     params = {**FAST, "scenario.duration": 20.0, "scenario.t_ss": 15.0}
     bag = tmp_path / "bag"
-    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    rec = runner.node("recorder", params, pre_args=recorder_args(bag))
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
     sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})
@@ -326,7 +335,7 @@ def test_recorder_ends_when_the_sim_leaves_without_a_final_status(runner, tmp_pa
 def test_sigkill_of_the_recorder_loses_at_most_a_second(runner, tmp_path):
     bag = tmp_path / "bag"
     params = {"scenario.duration": 1000.0}
-    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    rec = runner.node("recorder", params, pre_args=recorder_args(bag))
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
     runner.node("sim_node", {**params, "sim.wait_subscribers": 3})
@@ -355,7 +364,7 @@ def test_saturation_is_enforced_and_reported(runner, tmp_path):
     bag = tmp_path / "bag"
     params = {"scenario.duration": 10.0, "scenario.t_ss": 5.0, "controller.tau_q_max": 8000.0,
               "controller.tau_u_max": 3000.0}
-    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    rec = runner.node("recorder", params, pre_args=recorder_args(bag))
     gui = runner.node("los_guidance_node", params)
     ctl = runner.node("fsmc_controller_node", params)
     sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})

@@ -23,14 +23,22 @@ from pathlib import Path
 import pytest
 import websockets
 from auv_common.config import default_config_path, load_params_file
-from dds_helpers import STATE_TOPIC, DdsRunner, mcap_file, odom_state, read_mcap, stamp_ns
+from dds_helpers import (
+    SCENE_TOPICS,
+    STATE_TOPIC,
+    DdsRunner,
+    mcap_file,
+    odom_state,
+    read_mcap,
+    recorder_args,
+    stamp_ns,
+)
 from mcap.reader import make_reader
 from rosbags.typesys import Stores, get_typestore
 
 # foxglove-sdk's current subprotocol first, the spec's v1 name as the fallback
 SUBPROTOCOLS = ("foxglove.sdk.v1", "foxglove.websocket.v1")
 URL_RE = re.compile(r"live view: (ws://[\d.]+:\d+)")
-SCENE_TOPICS = ("/scene/path", "/scene/markers", "/scene/errors")
 TIMEOUT = 120.0  # s, failure bound only: every wait below ends on an observed event
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -194,7 +202,7 @@ def test_live_view_of_a_lockstep_run(runner: DdsRunner, tmp_path) -> None:
     cfg = load_params_file(default_config_path(), {"scenario.duration": duration})
     params = live_params(**{"scenario.duration": duration, "live.max_rate": 0.0})  # no cap
     bag = tmp_path / "bag"
-    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    rec = runner.node("recorder", params, pre_args=recorder_args(bag, SCENE_TOPICS))
     scene = runner.node("scene_node", params)
     bridge, url = start_bridge(runner, params)
     client = Client(url)
@@ -363,7 +371,7 @@ def test_capped_view_is_a_subset_of_the_bag_at_most_max_rate(runner: DdsRunner,
     max_rate, duration = 20.0, 3.0
     params = live_params(**{"scenario.duration": duration, "live.max_rate": max_rate})
     bag = tmp_path / "bag"
-    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    rec = runner.node("recorder", params, pre_args=recorder_args(bag))
     bridge, url = start_bridge(runner, params)
     client = Client(url)
     try:
