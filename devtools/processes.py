@@ -281,6 +281,18 @@ def _cmdline(pid: int) -> str:
         return "?"
 
 
+def _unignore_sigint() -> None:
+    """A caller started in the background by a shell (``cmd &``, nohup) has SIGINT ignored, and
+    its children inherit that: a bash script cannot even trap a signal ignored at its start,
+    so the SIGINT tests of run_nodes.sh / run_study.sh failed only when the suite ran in the
+    background. Handled signals are reset to their default on exec, so handle it here."""
+    try:
+        if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+    except ValueError:
+        pass  # not the main thread: the caller's own disposition stays
+
+
 class ProcessRunner:
     """Processes on one private ROS domain; stops everything it started (see module doc).
 
@@ -291,6 +303,7 @@ class ProcessRunner:
                  pool: DomainPool | None = None) -> None:
         self.workdir = Path(workdir)
         self.workdir.mkdir(parents=True, exist_ok=True)
+        _unignore_sigint()
         self.pool = pool if pool is not None else DEFAULT_POOL
         self.owns_domain = domain is None
         self.domain = self.pool.acquire() if domain is None else domain
