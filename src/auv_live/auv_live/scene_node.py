@@ -42,10 +42,12 @@ class SceneNode(SuiteNode):
         samples = path_from_run(cfg)
         pubs[ros_io.TOPIC_SCENE_PATH].publish(ros_io.path_msg(0, samples))
         self.readers = PolledReaders("scene_node_reader")
+        # transient local, like the recorder: a reader matched late under load still gets the
+        # writer's history, so no marker of the run's start is missing
         self.inputs = [self.readers.subscribe(ros_io.Odometry, ros_io.TOPIC_STATE,
-                                              ros_io.QOS_RELIABLE),
+                                              ros_io.QOS_RECORD),
                        self.readers.subscribe(ros_io.PointStamped, ros_io.TOPIC_VIRTUAL_TARGET,
-                                              ros_io.QOS_RELIABLE)]
+                                              ros_io.QOS_RECORD)]
         self.create_timer(POLL_PERIOD, self.poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"path: {len(samples)} poses; scene at "
                                f"{cfg['scene.rate']:g} Hz sim time")
