@@ -112,6 +112,10 @@ class RecorderNode(SuiteNode):
         if count > self.matched[topic]:
             self.last_match = time.monotonic()
         self.matched[topic] = count
+
+    def join_state(self) -> None:
+        """Subscribe to the state once every --wait-for topic has a matched writer (from the
+        timer: an entity created inside the matched-event callback froze the EventsExecutor)."""
         if self.wait_for and all(self.matched[t] for t in self.wait_for):
             self.wait_for = ()
             self.get_logger().info("writers matched on every --wait-for topic; subscribing "
@@ -147,6 +151,7 @@ class RecorderNode(SuiteNode):
         return [t for t in ros_io.SUITE_TOPICS if self.count_publishers(t) > self.matched[t]]
 
     def on_tick(self) -> None:
+        self.join_state()
         if self.done_at is None:
             return
         now = time.monotonic()
