@@ -333,9 +333,13 @@ class ProcessRunner:
         full_env = dict(self.env)
         full_env.update(env or {})
         argv = [str(a) for a in argv]
+        # the children inherit the domain's lock: a child that outlives this runner (its caller
+        # was killed) keeps the domain locked, so no later run is handed a domain with live nodes
+        lock = self.pool.held.get(self.domain)
         with open(out_path, "wb") as out, open(err_path, "wb") as err:
             popen = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=out, stderr=err,
-                                     cwd=cwd, env=full_env, start_new_session=True)
+                                     cwd=cwd, env=full_env, start_new_session=True,
+                                     pass_fds=() if lock is None else (lock,))
         proc = Proc(name, argv, popen, out_path, err_path, time.monotonic(), time.time())
         self.procs.append(proc)
         return proc
