@@ -9,6 +9,6 @@ auv_clean_env
 [ "$AUV_CLEANED" = nothing ] || echo "test.sh: removed from the environment: $AUV_CLEANED" >&2
 cd "$ROOT" || exit 1
 rc=0
-"$ROOT/.venv/bin/ruff" check src tests scripts bench || rc=$?
+"$ROOT/.venv/bin/ruff" check src tests scripts bench devtools || rc=$?
 [ "$rc" = 0 ] || { echo "test.sh: lint failed (ruff check: exit $rc), see above" >&2; exit "$rc"; }
 exec "$ROOT/.venv/bin/python" -m pytest -q "$@" tests
