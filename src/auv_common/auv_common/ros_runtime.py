@@ -8,7 +8,7 @@ import os
 import signal
 import sys
 import time
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, Iterable, NoReturn
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
@@ -57,7 +57,8 @@ class SuiteNode(Node):
         self.exit_code = code
 
 
-TEARDOWN_WATCHDOG = 3.0  # s from the end of a node's work to a forced exit (see run_node)
+TEARDOWN_WATCHDOG = 0.6  # s of DDS teardown (measured 12-27 ms, idle or loaded) to a forced exit
+SPIN_TIMEOUT = 0.05  # s: a signal is seen within this (its handler runs between spins)
 WATCHDOG_ENV = "AUV_TEARDOWN_WATCHDOG"  # seconds, 0: off (to attach a debugger to a stall)
 EXECUTOR_ENV = "AUV_EXECUTOR"
 DEFAULT_EXECUTOR = "events"  # docs/benchmarks.md: 1.4-2.0x the lockstep rate of "single"
@@ -87,12 +88,23 @@ def _stop_on_signals() -> list[bool]:
     return stop
 
 
+def end_process(code: int) -> NoReturn:
+    """Leave at once with ``code``: for a process whose node is torn down, its files closed
+    and rclpy's logging finalized. Skips interpreter finalization (module teardown: 0.13 s of
+    CPU per exit here, three times that in wall time with both cores busy)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
-             drain: float = 0.0) -> int:
+             drain: float = 0.0, exit_process: bool = True) -> int:
     """Init rclpy, build the node, spin until it finishes or a signal arrives; exit code.
 
     SIGINT / SIGTERM never shut rclpy down under a running callback: they set a flag, the
-    loop ends at its next turn (<= 0.1 s) and the node is torn down from the main thread.
+    loop ends at its next turn (<= SPIN_TIMEOUT) and the node is torn down from the main
+    thread. With ``exit_process`` (the executables) the process then ends via
+    :func:`end_process`; otherwise the exit code is returned.
     ``drain`` > 0 (the recorder): after a signal keep taking messages until none came for
     0.1 s, for at most ``drain`` s, so what was in flight when the signal came is kept.
     """
@@ -114,7 +126,7 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
     node.get_logger().info(f"ready ({kind} executor)")
     try:
         while rclpy.ok() and not node.finished and not stop[0]:
-            executor.spin_once(timeout_sec=0.1)
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT)
         if stop[0] and drain > 0.0:
             deadline = time.monotonic() + drain
             while (rclpy.ok() and time.monotonic() < deadline
@@ -127,9 +139,9 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         close = getattr(node, "close", None)
         if close is not None:
             close()
-        # The node's work is saved; what is left is DDS teardown and interpreter exit. Should
-        # that ever stall (a recorder was once seen alive long after closing its bag), a C
-        # thread prints every thread's stack and ends the process with exit code 1.
+        # The node's work is saved; what is left is DDS teardown. Should that stall (a rare
+        # deadlock inside Fast DDS 2.14, docs/reliability.md #9; the GIL is held there, so no
+        # Python thread could act), a C thread prints every thread's stack and exits 1.
         watchdog = float(os.environ.get(WATCHDOG_ENV, TEARDOWN_WATCHDOG))
         if watchdog > 0:
             faulthandler.dump_traceback_later(watchdog, exit=True)
@@ -146,4 +158,6 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         rclpy.try_shutdown()
         context.destroy()
         faulthandler.cancel_dump_traceback_later()
+    if exit_process:
+        end_process(code)
     return code
