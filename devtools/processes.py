@@ -14,6 +14,9 @@ Lessons kept here so that no caller has to learn them again:
   (SIGKILL leaves Fast DDS segments in /dev/shm, SPEC §7).
 - Each runner holds its own ROS_DOMAIN_ID, locked with a per-domain ``flock`` file so
   concurrent sessions (tests, benchmarks, other engineers) never share one.
+- With ``AUV_EXIT_LOG=FILE`` set, :meth:`ProcessRunner.close` appends how each process ended
+  (rc, killed, seconds from its signal or last log line to its reap): the flake finder's
+  worst exit time.
 - Windows come from what was observed: :meth:`Proc.log_time` reads the wall stamps a node
   wrote in its own log lines, :data:`PROBE_SRC` reports the sim time a subscriber saw, and a
   hung process is asked for its stacks (:meth:`ProcessRunner.dump_stacks`) before it is killed.
@@ -22,6 +25,7 @@ Lessons kept here so that no caller has to learn them again:
 from __future__ import annotations
 
 import fcntl
+import json
 import os
 import re
 import shutil
@@ -39,6 +43,7 @@ VENV_BIN = ROOT / ".venv" / "bin"
 PYTHON = VENV_BIN / "python"
 CONFIG = ROOT / "src" / "auv_bringup" / "config" / "paper_scenario.yaml"
 TAG_VAR = "AUV_PROC_TAG"
+EXIT_LOG_VAR = "AUV_EXIT_LOG"  # a file: each runner appends one JSON line per process it ran
 KILL_GRACE = 5.0  # s between SIGINT and SIGKILL in teardown
 DOMAIN_LOCK_DIR = Path(tempfile.gettempdir()) / "auv_dds_test_domains"
 DOMAIN_RANGE = (10, 100)  # inclusive; <= 101 is safe here (SPEC §7)
@@ -175,6 +180,16 @@ class Proc:
         if self.signalled_at is None or self.t_end is None:
             return None
         return self.t_end - self.signalled_at
+
+    def exit_record(self) -> dict:
+        """How this process ended: rc, killed, and its exit time: from the first signal when it
+        was signalled, else from its last ROS log line (its final status) to the reap."""
+        lines = log_lines(self.stderr())
+        after_log = (self.t_end_wall - lines[-1][0]) if lines and self.t_end_wall else None
+        took = self.exit_after_signal if self.signalled_at is not None else after_log
+        return {"name": self.name, "rc": self.returncode, "killed": self.killed,
+                "signalled": self.signalled_at is not None, "exit_s": took,
+                "last_log": lines[-1][1][:120] if lines else None}
 
     def exit_after_log(self, text: str) -> float | None:
         """Seconds from the node's own log line containing ``text`` to its exit."""
@@ -478,6 +493,12 @@ class ProcessRunner:
                 self.shm_clean()
             return [f"{pid} {cmd}" for pid, cmd in left]
         finally:
+            log = os.environ.get(EXIT_LOG_VAR)
+            if log and not self.closed:
+                with open(log, "a") as f:
+                    for p in self.procs:
+                        f.write(json.dumps({**p.exit_record(), "workdir": str(self.workdir)})
+                                + "\n")
             if self.owns_domain and not self.closed:
                 self.pool.release(self.domain)
             self.closed = True

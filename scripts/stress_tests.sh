@@ -44,12 +44,13 @@ cd "$ROOT" || exit 1
 t0=$SECONDS
 for i in $(seq "$N"); do
   s=$SECONDS
-  "$PY" -m pytest -q -p no:cacheprovider -o junit_family=xunit2 --junitxml "$WORK/run$i.xml" \
+  AUV_EXIT_LOG="$WORK/run$i.exits.jsonl" "$PY" -m pytest -q -p no:cacheprovider -o junit_family=xunit2 --junitxml "$WORK/run$i.xml" \
       "${TESTS[@]}" >"$WORK/run$i.log" 2>&1
   rc=$?
   echo "run $i/$N: exit $rc in $((SECONDS - s)) s; $(tail -n 1 "$WORK/run$i.log")" >&2
 done
 SUMMARY="$("$PY" - "$WORK" "$N" "$LOAD" "$((SECONDS - t0))" <<'EOF'
+import json
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -68,8 +69,21 @@ for i in range(1, n + 1):
         if case.find("failure") is not None or case.find("error") is not None:
             fails.setdefault(name, []).append(i)
 runs_failed = len({r for rs in fails.values() for r in rs})
+exits = []  # every process the tests' runners started (devtools/processes.py, AUV_EXIT_LOG)
+for i in range(1, n + 1):
+    f = work / f"run{i}.exits.jsonl"
+    if f.exists():
+        exits += [{**json.loads(line), "run": i} for line in f.read_text().splitlines()]
+timed = [e for e in exits if e["exit_s"] is not None and not e["killed"]]
 print(f"{n} runs ({'every core busy' if load else 'no extra load'}), {wall} s, "
       f"{total} test executions of {len(counts)} tests; runs with a failure: {runs_failed}")
+if timed:
+    worst = max(timed, key=lambda e: e["exit_s"])
+    how = "its signal" if worst["signalled"] else f"its last log line ({worst['last_log']!r})"
+    print(f"Process exits: {len(exits)}; killed by a runner: "
+          f"{sum(e['killed'] for e in exits)}; over 1 s: "
+          f"{sum(e['exit_s'] > 1.0 for e in timed)}; worst {worst['exit_s']:.3f} s "
+          f"({worst['name']}, run {worst['run']}, from {how}; {worst['workdir']})")
 print()
 if fails:
     print("| test | failed in runs |")
