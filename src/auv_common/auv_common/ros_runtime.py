@@ -16,6 +16,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from auv_common.config import SCHEMA, ConfigError, validate
+from auv_common.fastdds import detach_participant_listener
 
 
 def schema_names(prefixes: Iterable[str]) -> list[str]:
@@ -139,9 +140,9 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         close = getattr(node, "close", None)
         if close is not None:
             close()
-        # The node's work is saved; what is left is DDS teardown. Should that stall (a rare
-        # deadlock inside Fast DDS 2.14, docs/reliability.md #9; the GIL is held there, so no
-        # Python thread could act), a C thread prints every thread's stack and exits 1.
+        # The node's work is saved; what is left is DDS teardown. Should that ever stall (the
+        # GIL is held there, so no Python thread could act), a C thread prints every thread's
+        # stack and exits 1.
         watchdog = float(os.environ.get(WATCHDOG_ENV, TEARDOWN_WATCHDOG))
         if watchdog > 0:
             faulthandler.dump_traceback_later(watchdog, exit=True)
@@ -152,6 +153,11 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         executor.shutdown()
         executor = None
         gc.collect()
+        detached = detach_participant_listener(node)  # Fast DDS livelock, docs/reliability.md #9
+        if detached != "detached":
+            log = node.get_logger()
+            (log.debug if detached.startswith("skipped") else log.warning)(
+                f"participant listener: {detached}")
         node.destroy_node()
         context = node.context
         node = close = None

@@ -1,0 +1,68 @@
+"""Work around a Fast DDS 2.14 teardown livelock (docs/reliability.md #9).
+
+rmw_fastrtps destroys a participant with ``DomainParticipant::set_listener(nullptr)``, whose
+default timeout is infinite. In the PyPI wheels (manylinux_2_28: glibc 2.28, no
+``pthread_cond_clockwait``) libstdc++ turns that infinite steady-clock deadline into an
+overflowing system-clock ``timespec``; ``pthread_cond_timedwait`` then fails with EINVAL
+without releasing the participant's listener mutex, and the predicate loop spins holding it.
+When a discovery callback is in flight at that moment (a peer leaving at the same time), the
+callback can never leave, and the process never exits.
+
+:func:`detach_participant_listener` makes the same call first, with a finite timeout, which
+does release the mutex: it waits for the callback in flight, then detaches the listener, so
+rmw's own call returns at once. It reaches the participant through the rcl / rmw C APIs with
+ctypes (which releases the GIL) and does nothing on any other RMW or library version.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+
+from rclpy.node import Node
+from rclpy.utilities import get_rmw_implementation_identifier
+
+RMW_ID = "rmw_fastrtps_cpp"
+LIBS = {"rcl": "librcl.so", "rmw": "librmw_fastrtps_cpp.so", "fastdds": "libfastrtps.so.2.14"}
+GET_PARTICIPANT = "_ZN16rmw_fastrtps_cpp22get_domain_participantEP10rmw_node_s"
+# DomainParticipant::set_listener(DomainParticipantListener*, std::chrono::seconds)
+SET_LISTENER = ("_ZN8eprosima7fastdds3dds17DomainParticipant12set_listenerEPNS1_25"
+                "DomainParticipantListenerENSt6chrono8durationIlSt5ratioILl1ELl1EEEE")
+RETCODE_OK = 0  # ReturnCode_t; set_listener gives RETCODE_ERROR (1) when its wait timed out
+
+
+def _loaded(soname: str) -> ctypes.CDLL:
+    """A library rclpy has already loaded (never loads a second copy)."""
+    return ctypes.CDLL(soname, mode=os.RTLD_NOLOAD | os.RTLD_GLOBAL)
+
+
+def detach_participant_listener(node: Node, timeout_s: int = 1) -> str:
+    """Detach the Fast DDS participant listener of ``node``'s context; what was done.
+
+    Call it after the node left its executor and right before destroying the context's last
+    node. Returns ``"detached"``, ``"timed out ..."``, or ``"skipped: <why>"``.
+    """
+    rmw = get_rmw_implementation_identifier()
+    if rmw != RMW_ID:
+        return f"skipped: RMW is {rmw}"
+    try:
+        rcl, rmw_lib, fastdds = (_loaded(LIBS[k]) for k in ("rcl", "rmw", "fastdds"))
+        get_rmw_handle = rcl.rcl_node_get_rmw_handle
+        get_participant = getattr(rmw_lib, GET_PARTICIPANT)
+        set_listener = getattr(fastdds, SET_LISTENER)
+    except (OSError, AttributeError) as exc:
+        return f"skipped: {exc}"
+    get_rmw_handle.restype, get_rmw_handle.argtypes = ctypes.c_void_p, [ctypes.c_void_p]
+    get_participant.restype, get_participant.argtypes = ctypes.c_void_p, [ctypes.c_void_p]
+    set_listener.restype = ctypes.c_uint32  # ReturnCode_t: one uint32, returned in a register
+    set_listener.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int64]
+    with node.handle:
+        rcl_node = node.handle.pointer
+    rmw_node = get_rmw_handle(rcl_node)
+    participant = get_participant(rmw_node) if rmw_node else None
+    if not participant:
+        return "skipped: no participant"
+    rc = set_listener(participant, None, int(timeout_s))
+    if rc == RETCODE_OK:
+        return "detached"
+    return f"timed out after {int(timeout_s)} s (ReturnCode_t {rc})"
