@@ -8,16 +8,18 @@ without releasing the participant's listener mutex, and the predicate loop spins
 When a discovery callback is in flight at that moment (a peer leaving at the same time), the
 callback can never leave, and the process never exits.
 
-:func:`detach_participant_listener` makes the same call first, with a finite timeout, which
-does release the mutex: it waits for the callback in flight, then detaches the listener, so
-rmw's own call returns at once. It reaches the participant through the rcl / rmw C APIs with
-ctypes (which releases the GIL) and does nothing on any other RMW or library version.
+:func:`detach_participant_listener` makes the same call first with a zero timeout, which
+does release the mutex, and repeats it until no callback is in flight; the listener is then
+detached, and rmw's own call returns at once. It reaches the participant through the rcl /
+rmw C APIs with ctypes (which releases the GIL) and does nothing on any other RMW or library
+version.
 """
 
 from __future__ import annotations
 
 import ctypes
 import os
+import time
 
 from rclpy.node import Node
 from rclpy.utilities import get_rmw_implementation_identifier
@@ -28,7 +30,7 @@ GET_PARTICIPANT = "_ZN16rmw_fastrtps_cpp22get_domain_participantEP10rmw_node_s"
 # DomainParticipant::set_listener(DomainParticipantListener*, std::chrono::seconds)
 SET_LISTENER = ("_ZN8eprosima7fastdds3dds17DomainParticipant12set_listenerEPNS1_25"
                 "DomainParticipantListenerENSt6chrono8durationIlSt5ratioILl1ELl1EEEE")
-RETCODE_OK = 0  # ReturnCode_t; set_listener gives RETCODE_ERROR (1) when its wait timed out
+RETCODE_OK = 0  # ReturnCode_t; set_listener gives RETCODE_ERROR (1) while a callback runs
 
 
 def _loaded(soname: str) -> ctypes.CDLL:
@@ -36,11 +38,12 @@ def _loaded(soname: str) -> ctypes.CDLL:
     return ctypes.CDLL(soname, mode=os.RTLD_NOLOAD | os.RTLD_GLOBAL)
 
 
-def detach_participant_listener(node: Node, timeout_s: int = 1) -> str:
+def detach_participant_listener(node: Node, timeout: float = 0.5) -> str:
     """Detach the Fast DDS participant listener of ``node``'s context; what was done.
 
     Call it after the node left its executor and right before destroying the context's last
-    node. Returns ``"detached"``, ``"timed out ..."``, or ``"skipped: <why>"``.
+    node; ``timeout`` [s] bounds the wait for a discovery callback in flight. Returns
+    ``"detached"``, ``"timed out ..."``, or ``"skipped: <why>"``.
     """
     rmw = get_rmw_implementation_identifier()
     if rmw != RMW_ID:
@@ -62,7 +65,11 @@ def detach_participant_listener(node: Node, timeout_s: int = 1) -> str:
     participant = get_participant(rmw_node) if rmw_node else None
     if not participant:
         return "skipped: no participant"
-    rc = set_listener(participant, None, int(timeout_s))
-    if rc == RETCODE_OK:
-        return "detached"
-    return f"timed out after {int(timeout_s)} s (ReturnCode_t {rc})"
+    deadline = time.monotonic() + timeout
+    while True:
+        rc = set_listener(participant, None, 0)  # 0 s: check, release the mutex, return
+        if rc == RETCODE_OK:
+            return "detached"
+        if time.monotonic() >= deadline:
+            return f"timed out after {timeout:.3g} s (ReturnCode_t {rc})"
+        time.sleep(0.001)  # the callback in flight takes the mutex to leave
