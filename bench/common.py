@@ -196,11 +196,6 @@ def git_revision() -> str:
 BENCH_DOMAINS = DomainPool(70, 89)  # a sub-range of the tests' pool, locked the same way
 
 
-def log_times(text: str, node: str) -> list[tuple[float, str]]:
-    """(wall time [s], message) of each console log line of ``node`` in a process's stderr."""
-    return log_lines(text, node)
-
-
 class DdsSession(ProcessRunner):
     """Processes on one private ROS domain (70..89); a context manager that stops them all.
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from bench.common import DdsSession, first_time, log_times
+from bench.common import DdsSession, first_time, log_lines
 
 DT = 0.01  # s, sim.dt of the paper config
 START_TEXT = ("subscribers matched; starting",)
@@ -118,7 +118,7 @@ def run_suite(workdir: Path, duration: float, law: str = "fsmc", record: Path | 
         time.sleep(0.2)  # let the last samples settle before SIGINT
         sampler.done.set()
         ses.stop()
-        lines = log_times(sim.stderr() + sim.stdout(), "sim_node")
+        lines = log_lines(sim.stderr() + sim.stdout(), "sim_node")
         t0, t1 = first_time(lines, *START_TEXT), first_time(lines, *DONE_TEXT)
         ok = finished and sim.rc == 0 and t0 is not None and t1 is not None
         run = SuiteRun(duration, steps, ok, sim.wall,

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import signal
 import subprocess
 import time
@@ -236,26 +237,35 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     after = [st for st in m["stalls"] if st[0] >= t_probe - 0.005]
     assert after, f"the evaluator did not report the outage: {m['stalls']}"
     t_stall, wall = after[0]
-    # where the run stalled is where the kill landed, as the bag shows it: the victim's last
-    # message before the outage (any sim time after the probe's, however fast this machine)
+    # where the run stalled is where the kill landed (any sim time after the probe's, however
+    # fast this machine), by the sim's own account: its first "no wrench for t = X s" after it
+    waits = [float(x) for x in re.findall(r"no wrench for t = (\d+\.\d+) s after",
+                                          sim.stderr())]
+    waits = [x for x in waits if x >= t_probe - 0.005]
+    assert waits and abs(waits[0] - t_stall) < 0.005, (m["stalls"], waits)
+    assert wall >= outage - 0.1, (m["stalls"], outage)  # nothing moved while it was dead
+    # and by the bag's: the killed node's last recorded message is the step before the stall,
+    # or the one before that when SIGKILL landed between its copy to the sim and the
+    # recorder's (the sim stepped on that message, the bag lacks it)
+    dt = 0.01
     contents = read_bag(bag)
     own = (["/cmd/wrench", "/controller/gains"] if victim == "fsmc_controller_node" else
            ["/guidance/los", "/guidance/reference", "/guidance/feedforward",
             "/guidance/frenet_error", "/guidance/virtual_target"])
-    before = [k for k in contents.rows[own[0]] if k * 1e-9 <= t_stall + 0.015]
-    t_kill = max(before) * 1e-9
-    assert t_kill >= t_probe - 0.005, (t_kill, t_probe)
-    assert t_kill - 0.015 <= t_stall <= t_kill + 0.015, (m["stalls"], t_kill)
-    assert wall >= outage - 0.1, (m["stalls"], outage)  # nothing moved while it was dead
-    # lockstep skips no step: every state is in the bag. What SIGKILL can cost is the
-    # message the victim had sent to the sim but not yet to the recorder when it died:
-    # at most that one step, of the victim's own topics, and the evaluator reports it.
-    n = int(round(20.0 / 0.01)) + 1
+    t_last = max(k for k in contents.rows[own[0]] if k * 1e-9 < t_stall - dt / 2) * 1e-9
+    steps_back = round((t_stall - t_last) / dt)
+    assert steps_back in (1, 2), (m["stalls"], t_last)
+    # lockstep skips no step: every state is in the bag, and no message of a node that was not
+    # killed is missing. The victim's topics can lack the killed node's last message and the
+    # restarted node's first ones: a writer's history (1000 samples) reaches a recorder that
+    # discovers the new participant late only in part (seen: 2.6 s of wall time, 44 steps
+    # lost). The evaluator reports that as one gap, from the kill on.
+    n = int(round(20.0 / dt)) + 1
     assert missing_steps(contents, n, ["/auv/state"]) == {}, "lockstep skipped a step"
     lost = missing_steps(contents, n, set(contents.rows) - set(own))
     assert lost == {}, f"messages of nodes that were not killed are missing: {lost}"
-    for a, b in m["gaps"]:
-        assert b - a == pytest.approx(0.02) and abs(a + 0.01 - t_stall) < 0.015, m["gaps"]
+    if steps_back == 2 or m["gaps"]:
+        assert len(m["gaps"]) == 1 and m["gaps"][0][0] == pytest.approx(t_last), m["gaps"]
     # the resumed run follows the undisturbed in-process run of the same config
     from auv_common.config import default_config_path, load_params_file
     from auv_evaluation.closed_loop import run_closed_loop
