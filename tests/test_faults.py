@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from auv_evaluation.bag import read_bag, trajectory
+from auv_evaluation.bag import REQUIRED_TOPICS, read_bag, trajectory
 from dds_helpers import (
     PYTHON,
     RUN_NODES,
@@ -252,7 +252,11 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     own = (["/cmd/wrench", "/controller/gains"] if victim == "fsmc_controller_node" else
            ["/guidance/los", "/guidance/reference", "/guidance/feedforward",
             "/guidance/frenet_error", "/guidance/virtual_target"])
-    t_last = max(k for k in contents.rows[own[0]] if k * 1e-9 < t_stall - dt / 2) * 1e-9
+    # (guidance has five topics: SIGKILL can also land between them, so a step counts when
+    # every one of the victim's topics the evaluator needs has it)
+    needed = [t for t in own if t in REQUIRED_TOPICS]
+    complete = set.intersection(*(set(contents.rows[t]) for t in needed))
+    t_last = max(k for k in complete if k * 1e-9 < t_stall - dt / 2) * 1e-9
     steps_back = round((t_stall - t_last) / dt)
     assert steps_back in (1, 2), (m["stalls"], t_last)
     # lockstep skips no step: every state is in the bag, and no message of a node that was not
