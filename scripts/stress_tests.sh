@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Flake finder: run the DDS and fault tests N times, optionally with every core kept busy,
-# and print the failures per test.
+# and print the failures per test. Each run's pytest tmp folders (bags, node logs) are kept
+# under the log folder, so a failure can be read afterwards.
 #
 # usage: scripts/stress_tests.sh [-n N] [--load] [--out FILE.md] [-- PYTEST_ARGS...]
 #   -n N        runs (default 20)
@@ -45,6 +46,7 @@ t0=$SECONDS
 for i in $(seq "$N"); do
   s=$SECONDS
   AUV_EXIT_LOG="$WORK/run$i.exits.jsonl" "$PY" -m pytest -q -p no:cacheprovider -o junit_family=xunit2 --junitxml "$WORK/run$i.xml" \
+      --basetemp "$WORK/tmp$i" \
       "${TESTS[@]}" >"$WORK/run$i.log" 2>&1
   rc=$?
   echo "run $i/$N: exit $rc in $((SECONDS - s)) s; $(tail -n 1 "$WORK/run$i.log")" >&2

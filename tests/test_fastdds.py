@@ -65,3 +65,69 @@ def test_skipped_on_another_rmw(monkeypatch) -> None:
     monkeypatch.setattr(fastdds, "get_rmw_implementation_identifier", lambda: "rmw_zenoh_cpp")
     assert fastdds.detach_participant_listener(object()) == "skipped: RMW is rmw_zenoh_cpp"
 
+
+
+def test_suite_profile_respects_the_users_choice(tmp_path: Path) -> None:
+    from auv_common.fastdds import PROFILE, PROFILE_ENV, use_suite_profile
+
+    env: dict[str, str] = {}
+    assert use_suite_profile(env) == f"{PROFILE_ENV}={PROFILE}"
+    assert env[PROFILE_ENV] == str(PROFILE)
+    assert PROFILE.exists()
+    mine = tmp_path / "mine.xml"
+    env = {PROFILE_ENV: str(mine)}
+    assert "the user's" in use_suite_profile(env) and env[PROFILE_ENV] == str(mine)
+
+
+ACK = r'''
+import json, statistics, sys, time
+import rclpy
+from rclpy.duration import Duration
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
+from auv_common.fastdds import use_suite_profile
+import os
+role = sys.argv[1]
+if len(sys.argv) > 2 and sys.argv[2] == "suite":
+    os.environ.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)
+    use_suite_profile(os.environ)  # what run_node does before rclpy.init
+rclpy.init()
+node = rclpy.create_node(f"ack_{role}")
+qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                 reliability=ReliabilityPolicy.RELIABLE,
+                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
+if role == "sub":
+    node.create_subscription(String, "/ack_probe", lambda m: None, qos)
+    while True:
+        rclpy.spin_once(node, timeout_sec=0.05)
+pub = node.create_publisher(String, "/ack_probe", qos)
+while pub.get_subscription_count() < 1:
+    rclpy.spin_once(node, timeout_sec=0.05)
+waits = []
+for _ in range(7):
+    pub.publish(String(data="x"))
+    t = time.monotonic()
+    pub.wait_for_all_acked(Duration(seconds=5))
+    waits.append(time.monotonic() - t)
+    time.sleep(0.13)
+print(json.dumps({"median": statistics.median(waits), "waits": waits}))
+'''
+
+
+def test_suite_profile_acknowledges_within_its_heartbeat(tmp_path: Path) -> None:
+    """A writer under the suite's profile hears back within its 50 ms heartbeat; under Fast DDS's
+    defaults (3 s) the same wait takes many times longer. Both are measured here, side by side."""
+    empty = tmp_path / "defaults.xml"
+    empty.write_text('<?xml version="1.0" encoding="UTF-8" ?>\n'
+                     '<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"/>\n')
+    medians = {}
+    with ProcessRunner(tmp_path / "dds") as runner:
+        sub = runner.start("ack_sub", [PYTHON, "-c", ACK, "sub"],
+                           env={"FASTRTPS_DEFAULT_PROFILES_FILE": str(empty)})
+        for kind in ("suite", "defaults"):
+            env = {} if kind == "suite" else {"FASTRTPS_DEFAULT_PROFILES_FILE": str(empty)}
+            p = runner.start(f"ack_pub_{kind}", [PYTHON, "-c", ACK, "pub", kind], env=env)
+            assert runner.wait(p, 120.0) and p.returncode == 0, runner.logs()
+            medians[kind] = json.loads(p.stdout().strip().splitlines()[-1])["median"]
+        assert sub.running, runner.logs()
+    assert medians["suite"] * 5 < medians["defaults"], medians

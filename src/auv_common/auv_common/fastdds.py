@@ -1,4 +1,9 @@
-"""Work around a Fast DDS 2.14 teardown livelock (docs/reliability.md #9).
+"""Fast DDS specifics: the suite's writer profile, and a workaround for a teardown livelock.
+
+The profile (``fastdds_profile.xml``, docs/reliability.md #15): a 50 ms heartbeat instead of
+Fast DDS's 3 s, so what a starved reader missed is repaired, and acknowledged, within ~50 ms.
+
+The livelock (docs/reliability.md #9):
 
 rmw_fastrtps destroys a participant with ``DomainParticipant::set_listener(nullptr)``, whose
 default timeout is infinite. In the PyPI wheels (manylinux_2_28: glibc 2.28, no
@@ -20,6 +25,8 @@ from __future__ import annotations
 import ctypes
 import os
 import time
+from pathlib import Path
+from typing import MutableMapping
 
 from rclpy.node import Node
 from rclpy.utilities import get_rmw_implementation_identifier
@@ -31,6 +38,22 @@ GET_PARTICIPANT = "_ZN16rmw_fastrtps_cpp22get_domain_participantEP10rmw_node_s"
 SET_LISTENER = ("_ZN8eprosima7fastdds3dds17DomainParticipant12set_listenerEPNS1_25"
                 "DomainParticipantListenerENSt6chrono8durationIlSt5ratioILl1ELl1EEEE")
 RETCODE_OK = 0  # ReturnCode_t; set_listener gives RETCODE_ERROR (1) while a callback runs
+
+
+PROFILE_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"
+PROFILE = Path(__file__).with_name("fastdds_profile.xml")
+
+
+def use_suite_profile(environ: MutableMapping[str, str]) -> str:
+    """Point Fast DDS at the suite's profile unless the user chose one; what is in use.
+
+    Call before the first participant exists (Fast DDS reads the variable then).
+    """
+    chosen = environ.get(PROFILE_ENV)
+    if chosen:
+        return f"{PROFILE_ENV}={chosen} (the user's; the suite's writer heartbeat is not set)"
+    environ[PROFILE_ENV] = str(PROFILE)
+    return f"{PROFILE_ENV}={PROFILE}"
 
 
 def _loaded(soname: str) -> ctypes.CDLL:

@@ -16,7 +16,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from auv_common.config import SCHEMA, ConfigError, validate
-from auv_common.fastdds import detach_participant_listener
+from auv_common.fastdds import detach_participant_listener, use_suite_profile
 
 
 def schema_names(prefixes: Iterable[str]) -> list[str]:
@@ -110,6 +110,7 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
     0.1 s, for at most ``drain`` s, so what was in flight when the signal came is kept.
     """
     args = args if args is not None else sys.argv
+    profile = use_suite_profile(os.environ)
     rclpy.init(args=args, signal_handler_options=rclpy.SignalHandlerOptions.NO)
     stop = _stop_on_signals()
     node = None
@@ -124,6 +125,7 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         return 2
     executor.add_node(node)
     faulthandler.register(signal.SIGUSR1, all_threads=True)  # a hung node shows its stacks
+    node.get_logger().debug(profile)
     node.get_logger().info(f"ready ({kind} executor)")
     try:
         while rclpy.ok() and not node.finished and not stop[0]:

@@ -26,7 +26,7 @@ from auv_sim_node.plant import plant_from_config
 PARAMS = ("scenario", "sim", "plant", "disturbance", "initial", "path",
           "controller.tau_u_max", "controller.tau_q_max")
 MATCH_SETTLE = 0.5  # s wall between "subscribers matched" and the first state
-STATUS_ACK_WAIT = 0.3  # s wall at most, for the final status's acknowledgement on exit
+STATUS_ACK_WAIT = 0.3  # s wall at most, for the acknowledgement of the last messages on exit
 
 
 class SimNode(SuiteNode):
@@ -163,14 +163,19 @@ class SimNode(SuiteNode):
             self.publish_state()
 
     def close(self) -> None:
-        """Give the final status a moment to be acknowledged before the writers go.
+        """Let the final status and the last states be acknowledged before the writers go.
 
-        Fast DDS acknowledges on its heartbeat (seconds), so the wait is capped: the status
-        reaches a local reader in milliseconds, and the recorder also ends the run when this
-        node's writers disappear. An uncapped wait made every exit take >= 1 s.
+        With the suite's 50 ms writer heartbeat (auv_common/fastdds.py) that takes about 50 ms;
+        the wait is capped at STATUS_ACK_WAIT in all (a reader that died is not waited for
+        longer), and the recorder also ends the run when this node's writers disappear.
         """
-        if self.context.ok():
-            self.pub_status.wait_for_all_acked(Duration(seconds=STATUS_ACK_WAIT))
+        if not self.context.ok():
+            return
+        deadline = time.monotonic() + STATUS_ACK_WAIT
+        for pub in (self.pub_status, self.pub_state, self.pub_clock, self.pub_events):
+            left = deadline - time.monotonic()
+            if left <= 0.0 or not pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))):
+                break
 
     # -- callbacks -----------------------------------------------------------
     def on_watchdog(self) -> None:
