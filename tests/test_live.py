@@ -410,36 +410,43 @@ def test_capped_view_is_a_subset_of_the_bag_at_most_max_rate(runner: DdsRunner,
 
 
 def test_a_client_that_never_reads_does_not_stall_the_run(runner: DdsRunner) -> None:
-    """Same run twice, bridge up: without a client, then with a client subscribed to what
-    the layout shows (wrench, gains and the scene, at live.max_rate) that never reads. The second
-    run completes at a real-time factor >= 0.9x the first (each judged by the sim's own
-    loop time): the bridge drops for the frozen client instead of holding the suite."""
-    from auv_common.ros_io import SUITE_TOPICS
+    """A client subscribed to what the layout shows (wrench, gains and the scene, at
+    live.max_rate) that never reads, next to one that reads /auv/state. The bridge drops for
+    the frozen client instead of holding anything: the sim never waits for a wrench past its
+    own watchdog (no "no wrench for t" line), the reading client is served to the run's last
+    state, in order, and bridge and scene node live on. (The speed cost of a live view is a
+    benchmark, bench/live.py; this run's real-time factor is printed as a figure only.)"""
+    from auv_common.ros_io import SUITE_TOPICS, cdr_header_stamp_ns
 
     duration = 10.0
     params = live_params(**{"scenario.duration": duration})
     scene = runner.node("scene_node", params)
     bridge, url = start_bridge(runner, params)
-    walls = {}
-    for label in ("no client", "frozen client"):
-        client = None
-        if label == "frozen client":
-            client = Client(url, read=False)
-            client.subscribe(layout_topics(), expect=len(SUITE_TOPICS))
-            served = f"serving {sorted(layout_topics())}"
-            assert runner.wait_for_text(bridge, served, 30.0), runner.logs()
-        try:
-            procs = lockstep(runner, params, extra_subscribers=1)  # scene_node
-            walls[label] = loop_wall(procs[2])
-            runner.stop(procs[:2])
-        finally:
-            if client is not None:
-                assert client.error is None, client.error
-                client.close()
+    frozen, reader = Client(url, read=False), Client(url)
+    try:
+        frozen.subscribe(layout_topics(), expect=len(SUITE_TOPICS))
+        sub = reader.subscribe([STATE_TOPIC], expect=len(SUITE_TOPICS))[STATE_TOPIC]
+        served = f"serving {sorted(set(layout_topics()) | {STATE_TOPIC})}"
+        assert runner.wait_for_text(bridge, served, 30.0), runner.logs()
+        procs = lockstep(runner, params, extra_subscribers=1)  # scene_node
+        wall = loop_wall(procs[2])
+        runner.stop(procs[:2])
+        assert "no wrench for t" not in procs[2].stderr(), runner.logs()
+        final_ns = round(duration / 0.01) * 10_000_000  # the last step's stamp (sim.dt 0.01)
+        stamps: list[int] = []
+        for _ in range(int(TIMEOUT / 0.05)):  # until the run's last state came through
+            stamps = [cdr_header_stamp_ns(p) for s, _t, p in reader.frames if s == sub]
+            if stamps and stamps[-1] == final_ns:
+                break
+            threading.Event().wait(0.05)
+        assert stamps and stamps[-1] == final_ns, (stamps[-3:], runner.logs())
+        assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps)
+        assert frozen.error is None and reader.error is None, (frozen.error, reader.error)
+    finally:
+        frozen.close()
+        reader.close()
     assert bridge.running and scene.running, runner.logs()
-    rtf = {k: duration / v for k, v in walls.items()}
-    print(f"\nLIVE-FIGURE: lockstep RTF {rtf}; ratio {rtf['frozen client'] / rtf['no client']:.3f}")
-    assert rtf["frozen client"] >= 0.9 * rtf["no client"], rtf
+    print(f"\nLIVE-FIGURE: lockstep RTF with a frozen client {duration / wall:.2f}")
 
 
 def test_busy_port_stops_the_bridge_naming_the_port(runner: DdsRunner) -> None:
