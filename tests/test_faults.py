@@ -232,17 +232,18 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     runner.stop([gui, ctl, restarted])
     m = _evaluate(bag, tmp_path / "eval")
     assert m["t_end"] == pytest.approx(20.0)
-    # a loaded machine can stall the loop > 1 s elsewhere too: the outage is the stall at or
-    # after the sim time the probe saw just before the kill
-    after = [st for st in m["stalls"] if st[0] >= t_probe - 0.005]
-    assert after, f"the evaluator did not report the outage: {m['stalls']}"
-    t_stall, wall = after[0]
     # where the run stalled is where the kill landed (any sim time after the probe's, however
-    # fast this machine), by the sim's own account: its first "no wrench for t = X s" after it
+    # fast this machine), by the sim's own account: its first "no wrench for t = X s" after it.
+    # The evaluator must report that stall. (It can report others: a loaded machine can stall
+    # the loop > 1 s elsewhere, and once a 1.0 s stall showed at the step before the outage,
+    # the sim waiting for the wrench of the step the kill interrupted.)
     waits = [float(x) for x in re.findall(r"no wrench for t = (\d+\.\d+) s after",
                                           sim.stderr())]
     waits = [x for x in waits if x >= t_probe - 0.005]
-    assert waits and abs(waits[0] - t_stall) < 0.005, (m["stalls"], waits)
+    assert waits, f"the sim never waited for a wrench after t = {t_probe}\n{runner.logs()}"
+    at = [st for st in m["stalls"] if abs(st[0] - waits[0]) < 0.005]
+    assert at, f"the evaluator did not report the outage at {waits[0]}: {m['stalls']}"
+    t_stall, wall = at[0]
     assert wall >= outage - 0.1, (m["stalls"], outage)  # nothing moved while it was dead
     # and by the bag's: the killed node's last recorded message is the step before the stall,
     # or the one before that when SIGKILL landed between its copy to the sim and the
