@@ -33,7 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     empty = work / "fastdds_defaults.xml"
     empty.write_text(EMPTY)
     saved = os.environ.pop(PROFILE_ENV, None)
-    results: dict[str, list[tuple[float, float]]] = {"suite": [], "defaults": []}
+    rtfs: dict[str, list[float]] = {"suite": [], "defaults": []}
     try:
         for i in range(args.pairs):
             for kind in ("suite", "defaults"):
@@ -45,14 +45,14 @@ def main(argv: list[str] | None = None) -> int:
                 if not run.ok:
                     print(f"{kind} run {i} failed: {run.error[:2000]}")
                     return 1
-                results[kind].append((run.rtf, run.process_wall))
+                rtfs[kind].append(run.rtf)
                 print(f"{kind:8s} run {i}: real-time factor {run.rtf:.2f}, sim process wall "
                       f"{run.process_wall:.2f} s", flush=True)
     finally:
         os.environ.pop(PROFILE_ENV, None)
         if saved is not None:
             os.environ[PROFILE_ENV] = saved
-    med = {k: statistics.median(r for r, _ in v) for k, v in results.items()}
+    med = {k: statistics.median(v) for k, v in rtfs.items()}
     print(f"median real-time factor: suite profile {med['suite']:.2f}, Fast DDS defaults "
           f"{med['defaults']:.2f}; ratio {med['suite'] / med['defaults']:.2f}")
     return 0

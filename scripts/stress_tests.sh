@@ -45,8 +45,8 @@ cd "$ROOT" || exit 1
 t0=$SECONDS
 for i in $(seq "$N"); do
   s=$SECONDS
-  AUV_EXIT_LOG="$WORK/run$i.exits.jsonl" "$PY" -m pytest -q -p no:cacheprovider -o junit_family=xunit2 --junitxml "$WORK/run$i.xml" \
-      --basetemp "$WORK/tmp$i" \
+  AUV_EXIT_LOG="$WORK/run$i.exits.jsonl" "$PY" -m pytest -q -p no:cacheprovider \
+      -o junit_family=xunit2 --junitxml "$WORK/run$i.xml" --basetemp "$WORK/tmp$i" \
       "${TESTS[@]}" >"$WORK/run$i.log" 2>&1
   rc=$?
   echo "run $i/$N: exit $rc in $((SECONDS - s)) s; $(tail -n 1 "$WORK/run$i.log")" >&2

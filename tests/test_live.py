@@ -182,19 +182,28 @@ def pitch(q) -> float:
     return 2.0 * math.atan2(q.y, q.w)
 
 
-def frames_until_last_state(client: Client, sub: int, bag, runner: DdsRunner
-                             ) -> tuple[list[bytes], list[bytes]]:
-    """The bag's /auv/state payloads, and the client's once the bag's last state came through."""
-    store = get_typestore(Stores.ROS2_JAZZY)
-    states = bag_raw(bag, STATE_TOPIC)
-    last = store.deserialize_cdr(states[-1], "nav_msgs/msg/Odometry").header.stamp
+def frames_until_stamp(client: Client, sub: int, stamp_ns: int, runner: DdsRunner
+                       ) -> list[bytes]:
+    """The client's payloads on ``sub`` once the one stamped ``stamp_ns`` came through last."""
+    from auv_common.ros_io import cdr_header_stamp_ns
+
     got: list[bytes] = []
-    for _ in range(int(TIMEOUT / 0.05)):  # until the bag's last state came through
+    for _ in range(int(TIMEOUT / 0.05)):
         got = [p for s, _t, p in client.frames if s == sub]
-        if got and store.deserialize_cdr(got[-1], "nav_msgs/msg/Odometry").header.stamp == last:
-            return states, got
+        if got and cdr_header_stamp_ns(got[-1]) == stamp_ns:
+            return got
         threading.Event().wait(0.05)
-    raise AssertionError(f"client got {len(got)} of {len(states)} states\n{runner.logs()}")
+    raise AssertionError(f"client got {len(got)} frames, none stamped {stamp_ns} last\n"
+                         f"{runner.logs()}")
+
+
+def frames_until_last_state(client: Client, sub: int, bag, runner: DdsRunner
+                            ) -> tuple[list[bytes], list[bytes]]:
+    """The bag's /auv/state payloads, and the client's once the bag's last state came through."""
+    from auv_common.ros_io import cdr_header_stamp_ns
+
+    states = bag_raw(bag, STATE_TOPIC)
+    return states, frames_until_stamp(client, sub, cdr_header_stamp_ns(states[-1]), runner)
 
 
 def test_live_view_of_a_lockstep_run(runner: DdsRunner, tmp_path) -> None:
@@ -433,13 +442,8 @@ def test_a_client_that_never_reads_does_not_stall_the_run(runner: DdsRunner) -> 
         runner.stop(procs[:2])
         assert "no wrench for t" not in procs[2].stderr(), runner.logs()
         final_ns = round(duration / 0.01) * 10_000_000  # the last step's stamp (sim.dt 0.01)
-        stamps: list[int] = []
-        for _ in range(int(TIMEOUT / 0.05)):  # until the run's last state came through
-            stamps = [cdr_header_stamp_ns(p) for s, _t, p in reader.frames if s == sub]
-            if stamps and stamps[-1] == final_ns:
-                break
-            threading.Event().wait(0.05)
-        assert stamps and stamps[-1] == final_ns, (stamps[-3:], runner.logs())
+        stamps = [cdr_header_stamp_ns(p) for p in frames_until_stamp(reader, sub, final_ns,
+                                                                      runner)]
         assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps)
         assert frozen.error is None and reader.error is None, (frozen.error, reader.error)
     finally:

@@ -38,8 +38,6 @@ GET_PARTICIPANT = "_ZN16rmw_fastrtps_cpp22get_domain_participantEP10rmw_node_s"
 SET_LISTENER = ("_ZN8eprosima7fastdds3dds17DomainParticipant12set_listenerEPNS1_25"
                 "DomainParticipantListenerENSt6chrono8durationIlSt5ratioILl1ELl1EEEE")
 RETCODE_OK = 0  # ReturnCode_t; set_listener gives RETCODE_ERROR (1) while a callback runs
-
-
 PROFILE_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"
 PROFILE = Path(__file__).with_name("fastdds_profile.xml")
 

@@ -99,13 +99,13 @@ def end_process(code: int) -> NoReturn:
 
 
 def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
-             drain: float = 0.0, exit_process: bool = True) -> int:
+             drain: float = 0.0) -> int:
     """Init rclpy, build the node, spin until it finishes or a signal arrives; exit code.
 
     SIGINT / SIGTERM never shut rclpy down under a running callback: they set a flag, the
     loop ends at its next turn (<= SPIN_TIMEOUT) and the node is torn down from the main
-    thread. With ``exit_process`` (the executables) the process then ends via
-    :func:`end_process`; otherwise the exit code is returned.
+    thread; the process then ends via :func:`end_process` with the node's exit code. Returns
+    (2) only when the configuration is bad, before any node exists.
     ``drain`` > 0 (the recorder): after a signal keep taking messages until none came for
     0.1 s, for at most ``drain`` s, so what was in flight when the signal came is kept.
     """
@@ -166,6 +166,4 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         rclpy.try_shutdown()
         context.destroy()
         faulthandler.cancel_dump_traceback_later()
-    if exit_process:
-        end_process(code)
-    return code
+    end_process(code)
