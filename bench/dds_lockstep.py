@@ -12,14 +12,18 @@ inside the timed loop: every process's utime + stime from /proc/<pid>/stat, samp
 
 from __future__ import annotations
 
+import argparse
 import os
+import statistics
+import tempfile
 import threading
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from bench.common import DdsSession, first_time, log_lines
+from bench.common import DdsSession, first_time, log, log_lines
 
 DT = 0.01  # s, sim.dt of the paper config
 START_TEXT = ("subscribers matched; starting",)
@@ -133,3 +137,61 @@ def run_suite(workdir: Path, duration: float, law: str = "fsmc", record: Path | 
             run.error = ("sim did not finish in time" if not finished else
                          f"sim rc={sim.rc}") + "\n" + ses.logs()
         return run
+
+
+
+def interleaved_rtfs(work: Path, pairs: int, duration: float,
+                     variants: Mapping[str, Mapping[str, str | None]],
+                     detail: Callable[[SuiteRun], str] | None = None) -> dict[str, list[float]]:
+    """Real-time factors of recorded lockstep runs, one of each variant per pair, interleaved.
+
+    ``variants`` maps a name to the environment settings of its runs (None: unset); the
+    caller's environment is restored afterwards. Each run is logged (plus ``detail(run)``);
+    a failed run raises RuntimeError with its logs."""
+    keys = {k for env in variants.values() for k in env}
+    saved = {k: os.environ.get(k) for k in keys}
+    rtfs: dict[str, list[float]] = {name: [] for name in variants}
+    try:
+        for i in range(pairs):
+            for name, env in variants.items():
+                _set_env({**saved, **env})
+                run = run_suite(work / f"{name}{i}", duration, record=work / f"bag_{name}{i}")
+                if not run.ok:
+                    raise RuntimeError(f"{name} run {i} failed: {run.error[:2000]}")
+                rtfs[name].append(run.rtf)
+                extra = f", {detail(run)}" if detail is not None else ""
+                log(f"{name:8s} run {i}: real-time factor {run.rtf:.2f}{extra}")
+    finally:
+        _set_env(saved)
+    return rtfs
+
+
+def _set_env(env: Mapping[str, str | None]) -> None:
+    for k, v in env.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v
+
+
+def ab_benchmark(argv: list[str] | None, description: str, prefix: str,
+                 variants_for: Callable[[Path], Mapping[str, Mapping[str, str | None]]],
+                 labels: Mapping[str, str], ratio: tuple[str, str],
+                 detail: Callable[[SuiteRun], str] | None = None) -> int:
+    """The command line of an interleaved A/B lockstep benchmark (``--pairs``, ``--duration``):
+    runs :func:`interleaved_rtfs` and prints each variant's median real-time factor (as
+    ``labels`` names it) and the ratio of the medians ``ratio[0] / ratio[1]``. Exit code."""
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--pairs", type=int, default=3)
+    ap.add_argument("--duration", type=float, default=20.0, help="sim time per run [s]")
+    args = ap.parse_args(argv)
+    work = Path(tempfile.mkdtemp(prefix=prefix))
+    try:
+        rtfs = interleaved_rtfs(work, args.pairs, args.duration, variants_for(work), detail)
+    except RuntimeError as exc:
+        log(str(exc))
+        return 1
+    med = {k: statistics.median(v) for k, v in rtfs.items()}
+    medians = ", ".join(f"{labels[k]} {m:.2f}" for k, m in med.items())
+    log(f"median real-time factor: {medians}; ratio {med[ratio[0]] / med[ratio[1]]:.2f}")
+    return 0

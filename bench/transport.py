@@ -10,46 +10,16 @@ the ratio UDP only / default of the median factors.
 
 from __future__ import annotations
 
-import argparse
-import os
-import statistics
-import tempfile
-from pathlib import Path
-
-from bench.dds_lockstep import run_suite
+from bench.dds_lockstep import ab_benchmark
 
 TRANSPORTS_ENV = "FASTDDS_BUILTIN_TRANSPORTS"
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--pairs", type=int, default=3)
-    ap.add_argument("--duration", type=float, default=20.0, help="sim time per run [s]")
-    args = ap.parse_args(argv)
-    work = Path(tempfile.mkdtemp(prefix="auv_transport_"))
-    saved = os.environ.pop(TRANSPORTS_ENV, None)
-    rtfs: dict[str, list[float]] = {"default": [], "UDPv4": []}
-    try:
-        for i in range(args.pairs):
-            for kind in rtfs:
-                if kind == "UDPv4":
-                    os.environ[TRANSPORTS_ENV] = kind
-                else:
-                    os.environ.pop(TRANSPORTS_ENV, None)
-                run = run_suite(work / f"{kind}{i}", args.duration, record=work / f"bag_{kind}{i}")
-                if not run.ok:
-                    print(f"{kind} run {i} failed: {run.error[:2000]}")
-                    return 1
-                rtfs[kind].append(run.rtf)
-                print(f"{kind:8s} run {i}: real-time factor {run.rtf:.2f}", flush=True)
-    finally:
-        os.environ.pop(TRANSPORTS_ENV, None)
-        if saved is not None:
-            os.environ[TRANSPORTS_ENV] = saved
-    med = {k: statistics.median(v) for k, v in rtfs.items()}
-    print(f"median real-time factor: default (SHM + UDP) {med['default']:.2f}, UDP only "
-          f"{med['UDPv4']:.2f}; ratio {med['UDPv4'] / med['default']:.2f}")
-    return 0
+    return ab_benchmark(
+        argv, __doc__.splitlines()[0], "auv_transport_",
+        lambda work: {"default": {TRANSPORTS_ENV: None}, "UDPv4": {TRANSPORTS_ENV: "UDPv4"}},
+        {"default": "default (SHM + UDP)", "UDPv4": "UDP only"}, ("UDPv4", "default"))
 
 
 if __name__ == "__main__":
