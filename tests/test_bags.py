@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from auv_evaluation.bag import read_bag
+from auv_evaluation.bag import BagContents, read_bag, stalls
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
@@ -165,3 +165,31 @@ def test_recorder_rejects_an_unknown_wait_for_topic(tmp_path: Path) -> None:
                         "/not/a/topic"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "--wait-for /not/a/topic" in r.stderr, r.stderr
     assert not (tmp_path / "bag").exists()
+
+
+def _receipts(rx_s: list[float], dt_ns: int = 10_000_000) -> list[tuple[int, int]]:
+    return [(int(rx * 1e9), k * dt_ns) for k, rx in enumerate(rx_s)]
+
+
+def test_stalls_from_receipts_and_from_the_sims_own_account():
+    """A wait shows in the recorder's receipt times; a wait the sim reported is taken from its
+    account, which a recorder stalled at the same time (docs/reliability.md #19) cannot shift."""
+    c = BagContents(Path("synthetic"))
+    # states 0..5 every 10 ms, then the recorder stalls 1.5 s before state 6, and later the
+    # recorder sees state 9 only 0.6 s after state 8 (below the threshold) although the sim
+    # itself waited 2.2 s for the wrench of state 8 (the recorder had been late before it)
+    rx = [0.00, 0.01, 0.02, 0.03, 0.04, 0.05, 1.55, 1.56, 1.57, 2.17, 2.18]
+    c.state_receipts = _receipts(rx)
+    assert stalls(c) == [(0.05, 1.5)]
+    c.events = ["sim_node: wrench timeout at t_ns=80000000",
+                "sim_node: wrench wait at t_ns=80000000 ended after 2.200 s"]
+    assert stalls(c) == [(0.05, 1.5), (0.08, 2.2)]
+    # the sim's account replaces the receipt-based figure at the same step, and a short wait
+    # it reported stays below the threshold
+    c.events = ["sim_node: wrench wait at t_ns=50000000 ended after 1.800 s",
+                "sim_node: wrench wait at t_ns=90000000 ended after 0.700 s"]
+    assert stalls(c) == [(0.05, 1.8)]
+    # re-published states repeat a stamp: the first receipt counts
+    c.state_receipts = _receipts(rx[:6]) + [(int(1.0e9), 50_000_000), (int(1.2e9), 60_000_000)]
+    c.events = []
+    assert stalls(c) == [(0.05, 1.15)]

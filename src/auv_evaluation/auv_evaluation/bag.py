@@ -9,6 +9,7 @@ wrench messages too.
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Callable, Mapping
 
@@ -279,21 +280,31 @@ def trajectory(contents: BagContents) -> dict[str, np.ndarray]:
     return cols
 
 
+SIM_WAIT = re.compile(r"^sim_node: wrench wait at t_ns=(\d+) ended after ([0-9.]+) s$")
+
+
 def stalls(contents: BagContents, threshold: float = 1.0) -> list[tuple[float, float]]:
     """(sim time, wall seconds) of every wait longer than ``threshold`` between two states.
 
     In lockstep a dead node stops the sim instead of skipping steps: this is where it shows.
+    A wait the sim reported itself (``/suite/events``: ``wrench wait at t_ns=… ended after
+    … s``) is taken from its account; other waits from the recorder's receipt times, which
+    a stalled recorder can delay (docs/reliability.md #19).
     """
     first_rx: dict[int, int] = {}
     for rx, stamp in contents.state_receipts:  # re-published states repeat a stamp
         first_rx[stamp] = min(rx, first_rx.get(stamp, rx))
     stamps = sorted(first_rx)
-    out = []
+    found: dict[int, float] = {}
     for a, b in zip(stamps, stamps[1:]):
         wait = (first_rx[b] - first_rx[a]) * 1e-9
         if wait > threshold:
-            out.append((round(a * 1e-9, 3), round(wait, 3)))
-    return out
+            found[a] = wait
+    for text in contents.events:
+        m = SIM_WAIT.match(text)
+        if m is not None and float(m.group(2)) > threshold:
+            found[int(m.group(1))] = float(m.group(2))
+    return [(round(k * 1e-9, 3), round(found[k], 3)) for k in sorted(found)]
 
 
 def stamp_gaps(t: np.ndarray, dt: float) -> list[tuple[float, float]]:

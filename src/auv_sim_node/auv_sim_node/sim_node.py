@@ -69,6 +69,7 @@ class SimNode(SuiteNode):
         self.rejected = 0
         self.wait_since = time.monotonic()
         self.warned = False
+        self.sent_t_ns, self.step_since = -1, time.monotonic()  # the step's first publish
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self.mode == "lockstep":
             self.create_timer(0.02, self.on_watchdog, clock=steady)
@@ -104,6 +105,8 @@ class SimNode(SuiteNode):
 
     def publish_state(self) -> None:
         t_ns = self.t_ns()
+        if t_ns != self.sent_t_ns:  # a new step (not a re-publish): its wait starts here
+            self.sent_t_ns, self.step_since = t_ns, time.monotonic()
         self.pub_clock.publish(ros_io.fill_clock(self.clock_out, t_ns))
         self.pub_state.publish(ros_io.fill_state(self.state_out, t_ns, self.plant.state))
         self.wait_since = time.monotonic()
@@ -218,7 +221,10 @@ class SimNode(SuiteNode):
         if ros_io.stamp_ns(msg.header.stamp) != self.t_ns() or not self.started:
             return  # an answer to an older state (e.g. a re-published one): ignore
         if self.warned:
-            self.get_logger().info("wrench received again; resuming")
+            waited = time.monotonic() - self.step_since
+            self.get_logger().info(f"wrench received again after {waited:.2f} s; resuming")
+            # the sim's own account of the stall: a recorder's receipt times can be late
+            self.event(f"wrench wait at t_ns={self.t_ns()} ended after {waited:.3f} s")
             self.warned = False
         if self.mission:
             self.pending = tau
