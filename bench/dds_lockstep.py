@@ -139,7 +139,6 @@ def run_suite(workdir: Path, duration: float, law: str = "fsmc", record: Path | 
         return run
 
 
-
 def interleaved_rtfs(work: Path, pairs: int, duration: float,
                      variants: Mapping[str, Mapping[str, str | None]],
                      detail: Callable[[SuiteRun], str] | None = None) -> dict[str, list[float]]:

@@ -9,11 +9,11 @@ wrench messages too.
 from __future__ import annotations
 
 import math
-import re
 from pathlib import Path
 from typing import Callable, Mapping
 
 import numpy as np
+from auv_common.events import parse_wrench_wait
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
@@ -280,9 +280,6 @@ def trajectory(contents: BagContents) -> dict[str, np.ndarray]:
     return cols
 
 
-SIM_WAIT = re.compile(r"^sim_node: wrench wait at t_ns=(\d+) ended after ([0-9.]+) s$")
-
-
 def stalls(contents: BagContents, threshold: float = 1.0) -> list[tuple[float, float]]:
     """(sim time, wall seconds) of every wait longer than ``threshold`` between two states.
 
@@ -301,9 +298,9 @@ def stalls(contents: BagContents, threshold: float = 1.0) -> list[tuple[float, f
         if wait > threshold:
             found[a] = wait
     for text in contents.events:
-        m = SIM_WAIT.match(text)
-        if m is not None and float(m.group(2)) > threshold:
-            found[int(m.group(1))] = float(m.group(2))
+        wait = parse_wrench_wait(text)
+        if wait is not None and wait[1] > threshold:
+            found[wait[0]] = wait[1]
     return [(round(k * 1e-9, 3), round(found[k], 3)) for k in sorted(found)]
 
 

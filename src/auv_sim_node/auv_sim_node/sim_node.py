@@ -20,7 +20,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from std_msgs.msg import String
 
-from auv_common import ros_io
+from auv_common import events, ros_io
 from auv_sim_node.plant import plant_from_config
 
 PARAMS = ("scenario", "sim", "plant", "disturbance", "initial", "path",
@@ -224,7 +224,7 @@ class SimNode(SuiteNode):
             waited = time.monotonic() - self.step_since
             self.get_logger().info(f"wrench received again after {waited:.2f} s; resuming")
             # the sim's own account of the stall: a recorder's receipt times can be late
-            self.event(f"wrench wait at t_ns={self.t_ns()} ended after {waited:.3f} s")
+            self.event(events.wrench_wait(self.t_ns(), waited))
             self.warned = False
         if self.mission:
             self.pending = tau
