@@ -437,7 +437,9 @@ def test_a_client_that_never_reads_does_not_stall_the_run(runner: DdsRunner) -> 
         sub = reader.subscribe([STATE_TOPIC], expect=len(SUITE_TOPICS))[STATE_TOPIC]
         served = f"serving {sorted(set(layout_topics()) | {STATE_TOPIC})}"
         assert runner.wait_for_text(bridge, served, 30.0), runner.logs()
-        procs = lockstep(runner, params, extra_subscribers=1)  # scene_node
+        # scene_node and the bridge (its reader for the client's /auv/state): the reading
+        # client can only be served the run if the bridge matched before the sim started
+        procs = lockstep(runner, params, extra_subscribers=2)
         wall = loop_wall(procs[2])
         runner.stop(procs[:2])
         assert "no wrench for t" not in procs[2].stderr(), runner.logs()
