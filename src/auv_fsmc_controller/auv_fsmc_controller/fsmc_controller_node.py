@@ -16,7 +16,7 @@ from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import String
 
-from auv_common import ros_io
+from auv_common import events, ros_io
 from auv_fsmc_controller.controller import controller_from_config
 
 PARAMS = ("controller", "fuzzy", "nominal", "guidance.gamma", "sim.mode")
@@ -52,7 +52,7 @@ class FsmcControllerNode(SuiteNode):
 
     def event(self, text: str) -> None:
         self.rejected += 1
-        self.pub_events.publish(String(data=f"fsmc_controller_node: {text}"))
+        self.pub_events.publish(String(data=events.line("fsmc_controller_node", text)))
         self.get_logger().warning(text, throttle_duration_sec=1.0)
 
     def publish_zero(self, t_ns: int) -> None:

@@ -12,7 +12,7 @@ from __future__ import annotations
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from std_msgs.msg import String
 
-from auv_common import ros_io
+from auv_common import events, ros_io
 from auv_los_guidance.guidance import guidance_from_config
 from auv_los_guidance.paths import nearest_s, path_end
 
@@ -41,7 +41,7 @@ class LosGuidanceNode(SuiteNode):
 
     def event(self, text: str) -> None:
         self.rejected += 1
-        self.pub_events.publish(String(data=f"los_guidance_node: {text}"))
+        self.pub_events.publish(String(data=events.line("los_guidance_node", text)))
         self.get_logger().warning(text, throttle_duration_sec=1.0)
 
     def publish(self, t_ns: int, g) -> None:

@@ -98,7 +98,7 @@ class SimNode(SuiteNode):
         self.pub_status.publish(String(data=text))
 
     def event(self, text: str) -> None:
-        self.pub_events.publish(String(data=f"sim_node: {text}"))
+        self.pub_events.publish(String(data=events.line(events.SIM, text)))
 
     def t_ns(self) -> int:
         return self.k * self.dt_ns
