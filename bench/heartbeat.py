@@ -13,7 +13,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from auv_common.fastdds import PROFILE_ENV
-
 from bench.dds_lockstep import ab_benchmark
 
 EMPTY = ('<?xml version="1.0" encoding="UTF-8" ?>\n'

@@ -105,23 +105,24 @@ def bench_step_cost(res: Results, z: Sizes, quick: bool) -> None:
             "µs/step", noise=spread(floor))
     for law in ("fsmc", "smc"):
         cpu = loops[law]["cpu_us"]
-        target = "<= 12 µs" if law == "fsmc" else ""
         res.add(S1, f"closed-loop step, {law} (RK4 + guidance + controller + log row)",
-                median(cpu), "µs/step", target=target,
-                ok=_ok(quick, median(cpu) <= 12.0) if law == "fsmc" else None,
-                noise=spread(cpu))
-    pairs = [a / b for a, b in zip(loops["fsmc"]["cpu_us"], peer)]
-    res.add(S1, "ratio fsmc closed-loop step / numpy-style Euler peer (per interleaved pair)",
-            median(pairs), "x", target="about 1 (RK4 + more)", noise=spread(pairs))
+                median(cpu), "µs/step", noise=spread(cpu),
+                note="compiled (auv_evaluation.compiled), 100 s run with its log, per step")
+    pairs = [a / b for a, b in zip(loops["fsmc"]["cpu_us"], floor)]
+    res.add(S1, "ratio fsmc closed-loop step / plain-float Euler peer (per interleaved pair)",
+            median(pairs), "x", target="<= 4", ok=_ok(quick, median(pairs) <= 4.0),
+            noise=spread(pairs))
     parts = step_cost.parts(z.parts_number, z.parts_repeats)
     over = median(parts.pop("call_overhead_us"))
-    labels = {"rhs_hot_us": "plant right-hand side eq. (1)+(3), hot closure",
-              "rhs_public_us": "plant right-hand side, public rhs()",
-              "plant_step_us": "plant RK4 step (4 rhs + saturation)",
-              "guidance_us": "LOS guidance update", "controller_fsmc_us": "FSMC update"}
+    labels = {"rhs_us": "plant right-hand side eq. (1)+(3)",
+              "plant_step_us": "plant step: RK4 (4 right-hand sides) + saturation (sim_node)",
+              "path_point_us": "path point, eq. (30)",
+              "guidance_us": "LOS guidance update (los_guidance_node)",
+              "controller_fsmc_us": "FSMC update (fsmc_controller_node)"}
     for key, label in labels.items():
         v = [x - over for x in parts[key]]
-        res.add(S1, f"  {label}", median(v), "µs/call", noise=spread(v))
+        res.add(S1, f"  per message, as Python: {label}", median(v), "µs/call",
+                noise=spread(v))
     res.raw["step_cost"] = {"peer": peer, "float_peer": floor, "loops": loops, "parts": parts}
     for line in step_cost.profile_top(duration=min(z.step_duration, 20.0)):
         res.note(S1, line)

@@ -1,5 +1,6 @@
-"""In-process costs: the closed-loop step (RK4 plant + LOS guidance + FSMC + log row), its
-parts, and the wall time / peak RSS of 10 s, 100 s and 1000 s in-process runs.
+"""In-process costs: the closed-loop step (RK4 plant + LOS guidance + FSMC + log row, the
+compiled loop of auv-offline), the nodes' per-message parts (Python), and the wall time /
+peak RSS of 10 s, 100 s and 1000 s in-process runs.
 
 Times are CPU time of this process (``time.process_time``) unless marked wall: on a 2-core
 machine shared with other work, CPU time is the less noisy measure of what a step costs.
@@ -51,29 +52,26 @@ def _timeit_us(stmt, number: int, repeats: int) -> list[float]:
 
 
 def parts(number: int, repeats: int) -> dict[str, list[float]]:
-    """µs per call of the hot-path pieces, at a state from the middle of the paper run."""
+    """µs per call of what each node runs per message, as Python (the nodes do not compile),
+    at a state from the middle of the paper run."""
+    from auv_common.paths import path_from_config
     from auv_evaluation.closed_loop import run_closed_loop
     from auv_fsmc_controller.controller import controller_from_config
     from auv_los_guidance.guidance import guidance_from_config
-    from auv_sim_node.plant import plant_from_config, rhs
+    from auv_sim_node.plant import derivative, disturbance, plant_params_from_config, plant_step
 
     cfg = _cfg()
     traj = run_closed_loop(cfg, "fsmc", duration=20.0)
     k = len(traj["t"]) // 2
     y = tuple(float(traj[c][k]) for c in ("x", "z", "theta", "u", "w", "q"))
     tau_u, tau_q = float(traj["tau_u"][k]), float(traj["tau_q"][k])
-    plant = plant_from_config(cfg)
-    f, dist = plant._f, plant.disturbance  # the derivative RK4 evaluates (eq. 1 + 3)
-    tau_E = dist(10.0)
+    p = plant_params_from_config(cfg)
+    tau_E = disturbance(p, 10.0)
     theta, u, w, q = y[2:]
-
-    def plant_step():
-        plant.state = y  # keep the state realistic; step() advances t
-        plant.step(tau_u, tau_q)
-
     guidance = guidance_from_config(cfg)
     controller = controller_from_config(cfg, "fsmc")
     counter = iter(range(10**9))
+    path = path_from_config(cfg)
 
     def guide():
         guidance.update(next(counter) * 0.01, y)
@@ -85,11 +83,11 @@ def parts(number: int, repeats: int) -> dict[str, list[float]]:
         controller.update(next(counter_c) * 0.01, y, g)
 
     out = {
-        "rhs_hot_us": _timeit_us(lambda: f(theta, u, w, q, tau_u, tau_q, tau_E), number,
-                                 repeats),
-        "rhs_public_us": _timeit_us(lambda: rhs(plant.c, dist, 10.0, y, tau_u, tau_q),
-                                    number, repeats),
-        "plant_step_us": _timeit_us(plant_step, number, repeats),
+        "rhs_us": _timeit_us(lambda: derivative(p.c, theta, u, w, q, tau_u, tau_q, tau_E),
+                             number, repeats),
+        "plant_step_us": _timeit_us(lambda: plant_step(p, 10.0, y, tau_u, tau_q), number,
+                                    repeats),
+        "path_point_us": _timeit_us(lambda: path.point(75.0), number, repeats),
         "guidance_us": _timeit_us(guide, number, repeats),
         "controller_fsmc_us": _timeit_us(control, number, repeats),
     }
@@ -173,7 +171,8 @@ def euler_peer_step(steps: int, repeats: int, style: str = "numpy") -> list[floa
 
 
 def profile_top(law: str = "fsmc", duration: float = 20.0, top: int = 8) -> list[str]:
-    """cProfile of run_closed_loop: the functions with the largest own time."""
+    """cProfile of the closed loop run as Python (what the nodes run, message by message):
+    the functions with the largest own time."""
     import cProfile
     import pstats
 
@@ -181,7 +180,7 @@ def profile_top(law: str = "fsmc", duration: float = 20.0, top: int = 8) -> list
 
     cfg = _cfg(duration)
     prof = cProfile.Profile()
-    prof.runcall(run_closed_loop, cfg, law)
+    prof.runcall(run_closed_loop, cfg, law, None, "python")
     stats = pstats.Stats(prof)
     total = stats.total_tt
     rows = sorted(stats.stats.items(), key=lambda kv: kv[1][2], reverse=True)[:top]
@@ -226,10 +225,10 @@ def inprocess_scaling(durations: tuple[float, ...], repeats: dict[float, int]) -
 
 def log_bytes(duration: float) -> int:
     """Size of the preallocated in-process log for a run of ``duration`` s."""
-    from auv_evaluation import closed_loop
+    from auv_evaluation.closed_loop import COLUMNS
 
     n = int(round(duration / 0.01)) + 1
-    return n * len(closed_loop._ROW_FIELDS) * 8
+    return n * len(COLUMNS) * 8
 
 
 if __name__ == "__main__":  # pragma: no cover - manual check

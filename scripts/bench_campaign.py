@@ -34,7 +34,6 @@ from auv_campaign.batch import run_batch  # noqa: E402
 from auv_campaign.runner import auto_chunk_size, execute, plan_chunks  # noqa: E402
 from auv_campaign.sampling import load_campaign  # noqa: E402
 from auv_evaluation.closed_loop import run_closed_loop  # noqa: E402
-
 from bench.common import cpu_model, write_section  # noqa: E402
 
 EXAMPLE = ROOT / "examples" / "robustness.yaml"

@@ -22,7 +22,11 @@ _auv_setup_venv() (
     echo "setup: creating $VENV" >&2
     "$PY" -m venv "$VENV" || fail "'$PY -m venv $VENV' failed (exit $?)"
   fi
-  [ "$(cat "$VENV/.auv_stamp" 2>/dev/null)" = "$want" ] && exit 0
+  warm() {  # the compiled closed loop: compiled once per change of its sources, then cached
+    "$VENV/bin/python" -m auv_evaluation.closed_loop \
+      || fail "compiling the closed loop failed (exit $?): see above"
+  }
+  if [ "$(cat "$VENV/.auv_stamp" 2>/dev/null)" = "$want" ]; then warm; exit 0; fi
   echo "setup: installing dependencies and packages into $VENV (first run takes about a minute)" >&2
   "$VENV/bin/python" -m pip install -q --upgrade pip >/dev/null 2>&1
   log="$VENV/install.log"
@@ -35,8 +39,9 @@ _auv_setup_venv() (
     tail -n 30 "$log" >&2
     fail "pip install failed (exit $rc); full log in $log"
   fi
-  "$VENV/bin/python" -c "import rclpy, nav_msgs.msg, visualization_msgs.msg, rosbags, mcap, foxglove, auv_evaluation, auv_live" \
+  "$VENV/bin/python" -c "import rclpy, nav_msgs.msg, visualization_msgs.msg, rosbags, mcap, foxglove, numba, auv_evaluation, auv_live" \
     || fail "installation incomplete: the import check above failed (exit $?)"
+  warm
   echo "$want" > "$VENV/.auv_stamp" || fail "cannot write $VENV/.auv_stamp"
 )
 if _auv_setup_venv; then

@@ -11,4 +11,6 @@ cd "$ROOT" || exit 1
 rc=0
 "$ROOT/.venv/bin/ruff" check src tests scripts bench devtools || rc=$?
 [ "$rc" = 0 ] || { echo "test.sh: lint failed (ruff check: exit $rc), see above" >&2; exit "$rc"; }
-exec "$ROOT/.venv/bin/python" -m pytest -q "$@" tests
+# tests/: what spans packages or starts processes; src/*/test: each package's unit tests (what
+# `colcon test` runs; their test_ruff.py is the lint above)
+exec "$ROOT/.venv/bin/python" -m pytest -q "$@" tests src --ignore-glob='src/*/test/test_ruff.py'

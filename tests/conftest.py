@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+
 from auv_common.config import default_config_path, load_params_file
 
 

@@ -9,11 +9,12 @@ import sys
 from pathlib import Path
 
 import pytest
-from auv_common.events import SIM, line, parse_wrench_wait, wrench_wait
-from auv_evaluation.bag import BagContents, read_bag, stalls
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
+
+from auv_common.events import SIM, line, parse_wrench_wait, wrench_wait
+from auv_evaluation.bag import BagContents, read_bag, stalls
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -194,8 +195,10 @@ def test_stalls_from_receipts_and_from_the_sims_own_account():
     c.state_receipts = _receipts(rx[:6]) + [(int(1.0e9), 50_000_000), (int(1.2e9), 60_000_000)]
     c.events = []
     assert stalls(c) == [(0.05, 1.15)]
-    # what the sim writes is what the evaluator reads (as SimNode.event sends it)
-    assert line(SIM, wrench_wait(80_000_000, 2.2)) == \
+    # what the sim writes is what the evaluator reads: the sim publishes wrench_wait's line
+    # as it is (before, it lacked the prefix the parser needs: parse(wrench_wait(x)) was None)
+    assert wrench_wait(80_000_000, 2.2) == \
         "sim_node: wrench wait at t_ns=80000000 ended after 2.200 s"
-    assert parse_wrench_wait(line(SIM, wrench_wait(80_000_000, 2.2))) == (80_000_000, 2.2)
+    assert parse_wrench_wait(wrench_wait(80_000_000, 2.2)) == (80_000_000, 2.2)
+    assert wrench_wait(1, 0.5).startswith(line(SIM, ""))
     assert parse_wrench_wait("sim_node: wrench timeout at t_ns=80000000") is None

@@ -1,10 +1,10 @@
-"""auv-campaign: sampling, the batched engine against the scalar loop, split invariance, report.
+"""auv-campaign: sampling, a trial against auv-offline of its printed command, split
+invariance, the report.
 
-The batched engine must reproduce the scalar cores (auv-offline's run_closed_loop) trial by
-trial: FSMC states within 1e-6 over a full 100 s run and both laws' metrics within 1 %.
-Trial 10 of the example campaign loses control (torque saturated ~99 % of the time, the
-vehicle tumbles): such a run is chaotic, so only its metrics are compared; the regular
-trials agree to ~1e-13.
+A trial runs the one closed loop of auv-offline (auv_evaluation.closed_loop): trial k of the
+campaign must equal ``auv-offline`` with the command the report prints for it, in every
+state to 1e-9 over the full 100 s run (both lose-control trials, like trial 10 whose torque
+saturates and whose vehicle tumbles, and regular ones), and its metrics to 1e-12.
 """
 
 from __future__ import annotations
@@ -17,13 +17,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from auv_campaign.batch import CAPTURE_COLUMNS, METRIC_ARRAYS, run_batch
+
 from auv_campaign.cli import main as campaign_main
-from auv_campaign.runner import execute, plan_chunks
-from auv_campaign.sampling import CampaignError, load_campaign
+from auv_campaign.cli import offline_command
+from auv_campaign.runner import Chunk, execute, plan_chunks, run_chunk
+from auv_campaign.sampling import CampaignError, load_campaign, trial_config
 from auv_common.config import default_config_path, load_params_file
-from auv_evaluation.closed_loop import COLUMNS, run_closed_loop
-from auv_evaluation.metrics import METRIC_KEYS, compute_metrics
+from auv_evaluation.closed_loop import COLUMNS, run_closed_loop, run_metrics
+from auv_evaluation.metrics import METRIC_ARRAYS, METRIC_KEYS, compute_metrics
+from auv_evaluation.offline import config_from_args
 from auv_evaluation.offline import main as offline_main
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "robustness.yaml"
@@ -49,7 +51,8 @@ def test_trial_draw_independent_of_batch_size():
     for k in (0, 3, 9):
         assert small.draw(k) == large.draw(k)
     chunks = plan_chunks(large, chunk_size=7)
-    by_trial = {t: d for c in chunks if c.law == "fsmc" for t, d in zip(c.trials, c.draws)}
+    by_trial = {t: d for c in chunks for t, d in zip(c.trials, c.draws)}
+    assert all(c.laws == ("smc", "fsmc", "robust") for c in chunks)
     assert by_trial[9] == small.draw(9)
     assert small.draw(1) != small.draw(2)
     assert load_campaign(EXAMPLE, seed=1).draw(3) != small.draw(3)
@@ -86,82 +89,63 @@ def test_campaign_file_errors(tmp_path, body, message):
         load_campaign(f)
 
 
-# --- batched engine vs scalar loop ---------------------------------------------------------
+# --- a trial is auv-offline of its command -------------------------------------------------
 
 
 @pytest.fixture(scope="module")
-def batch_and_scalar(campaign):
-    """Trials REGULAR + LOST of the example campaign: one batch per law, scalar run each."""
-    trials = REGULAR + LOST
-    cfgs = [campaign.config(k) for k in trials]
+def trials_and_offline(campaign):
+    """Trials REGULAR + LOST: the campaign's config and the printed command's, both laws."""
     out = {}
-    for law in ("smc", "fsmc"):
-        res = run_batch(cfgs, law, capture=True)
-        out[law] = (trials, cfgs, res, [run_closed_loop(c, law) for c in cfgs])
+    for k in REGULAR + LOST:
+        cfg = trial_config(campaign.base, campaign.draw(k))
+        for law in ("smc", "fsmc"):
+            argv = shlex.split(offline_command(campaign, k, law))[1:]
+            out[k, law] = (cfg, config_from_args(argv)[0])
     return out
 
 
-def test_batch_fsmc_states_match_scalar_over_full_run(batch_and_scalar):
-    trials, cfgs, res, scalar = batch_and_scalar["fsmc"]
-    n = int(round(100.0 / 0.01)) + 1
-    for i, k in enumerate(trials):
-        if k not in REGULAR:
-            continue
-        bt = res.trial_trajectory(i)
-        assert len(bt["t"]) == len(scalar[i]["t"]) == n
-        for name in STATES:
-            np.testing.assert_allclose(bt[name], scalar[i][name], rtol=0, atol=1e-6,
-                                       err_msg=f"trial {k}, {name}")
-        for name in ("kappa_u", "kappa_q", "tau_u", "tau_q"):
-            np.testing.assert_allclose(bt[name], scalar[i][name], rtol=1e-6, atol=1e-6,
-                                       err_msg=f"trial {k}, {name}")
+def test_trial_config_is_the_printed_commands_config(trials_and_offline):
+    for (k, law), (cfg, offline_cfg) in trials_and_offline.items():
+        assert {n: cfg[n] for n in offline_cfg} == offline_cfg, (k, law)
 
 
 @pytest.mark.parametrize("law", ["smc", "fsmc"])
-def test_batch_metrics_match_scalar(batch_and_scalar, law):
-    trials, cfgs, res, scalar = batch_and_scalar[law]
-    for i, k in enumerate(trials):
-        ms = compute_metrics(scalar[i], law, cfgs[i]["scenario.t_ss"], cfgs[i]["guidance.U_d"])
-        mb = res.trial_metrics(i)
-        assert set(mb) == set(METRIC_KEYS)
-        assert mb["law"] == law
+def test_trial_states_equal_auv_offline_over_the_full_run(trials_and_offline, law):
+    n = int(round(100.0 / 0.01)) + 1
+    for k in REGULAR + LOST:
+        cfg, offline_cfg = trials_and_offline[k, law]
+        got, ref = run_closed_loop(cfg, law), run_closed_loop(offline_cfg, law)
+        assert len(got["t"]) == len(ref["t"]) == n
+        for name in COLUMNS:
+            np.testing.assert_allclose(got[name], ref[name], rtol=0, atol=1e-9,
+                                       err_msg=f"trial {k}, {name}")
+
+
+def test_chunk_records_equal_the_metrics_of_the_offline_run(campaign, trials_and_offline):
+    laws = ("smc", "fsmc", "smc_bl")
+    trials = REGULAR[:2] + LOST
+    recs = run_chunk(Chunk(laws, trials, tuple(campaign.draw(k) for k in trials),
+                           campaign.base))
+    assert [(r["trial"], r["law"]) for r in recs] == [(k, law) for k in trials for law in laws]
+    for r in recs:
+        cfg = trial_config(campaign.base, campaign.draw(r["trial"]))
+        traj = run_closed_loop(cfg, r["law"])
+        m = compute_metrics(traj, r["law"], cfg["scenario.t_ss"], cfg["guidance.U_d"])
         for key in METRIC_ARRAYS:
-            assert _rel(mb[key], ms[key]) < 0.01, (k, key, mb[key], ms[key])
-    assert not res.diverged.any()
+            assert r[key] == pytest.approx(m[key], rel=1e-12, abs=1e-15), (r["trial"], key)
+        assert r["t_end"] == traj["t"][-1] and not r["diverged"]
+    assert {r["trial"] for r in recs if not r["success"]} >= set(LOST)
 
 
-def test_online_metrics_equal_metrics_of_captured_trajectory(batch_and_scalar):
-    trials, cfgs, res, _ = batch_and_scalar["fsmc"]
-    assert tuple(CAPTURE_COLUMNS) == tuple(COLUMNS)
-    for i in range(len(trials)):
-        m = compute_metrics(res.trial_trajectory(i), "fsmc", 60.0, 2.0)
-        for key in METRIC_ARRAYS:
-            assert _rel(res.trial_metrics(i)[key], m[key]) < 1e-9, key
+def test_divergence_is_a_failure_named_with_its_time(paper_cfg):
+    paper_cfg.update({"scenario.duration": 2.0, "scenario.t_ss": 0.0, "nominal.m33": 1e12,
+                      "controller.tau_q_max": math.inf, "controller.tau_u_max": math.inf})
+    from auv_campaign.runner import trial_record
 
-
-def test_mixed_law_batch_and_smc_bl(paper_cfg):
-    paper_cfg.update({"scenario.duration": 8.0, "scenario.t_ss": 5.0})
-    laws = ["smc", "fsmc", "smc_bl"]
-    mixed = run_batch([paper_cfg] * 3, laws)
-    for i, law in enumerate(laws):
-        alone = run_batch([paper_cfg], law)
-        assert mixed.trial_metrics(i) == alone.trial_metrics(0)
-        ms = compute_metrics(run_closed_loop(paper_cfg, law), law, 5.0, 2.0)
-        for key in METRIC_ARRAYS:
-            assert _rel(mixed.trial_metrics(i)[key], ms[key]) < 1e-6, (law, key)
-
-
-def test_divergence_stops_a_trial_like_the_scalar_loop(paper_cfg):
-    paper_cfg.update({"scenario.duration": 2.0, "scenario.t_ss": 0.0})
-    bad = dict(paper_cfg, **{"nominal.m33": 1e12, "controller.tau_q_max": math.inf,
-                             "controller.tau_u_max": math.inf})
-    res = run_batch([bad, paper_cfg], "fsmc")
-    scalar = run_closed_loop(bad, "fsmc")
-    assert res.diverged.tolist() == [True, False]
-    assert res.t_end[0] == pytest.approx(scalar["t"][-1]) and len(scalar["t"]) < 201
-    ms = compute_metrics(scalar, "fsmc", 0.0, 2.0)
-    for key in METRIC_ARRAYS:
-        assert _rel(res.trial_metrics(0)[key], ms[key]) < 1e-9, key
+    metrics, t_end, ending = run_metrics(paper_cfg, "fsmc")
+    rec = trial_record(0, "fsmc", {}, metrics, t_end, ending)
+    assert rec["diverged"] and not rec["success"] and t_end < 2.0
+    assert rec["spec_failures"][0] == f"diverged at t = {t_end:.2f} s"
 
 
 # --- scale-out: identical whatever the split --------------------------------------------

@@ -1,5 +1,5 @@
-"""Campaigns over waypoint missions: per-waypoint depth draws, the batched engine on the
-waypoint path against the scalar loop, missions that end are not counted as diverged."""
+"""Campaigns over waypoint missions: per-waypoint depth draws, trials that end with their
+mission (not counted as diverged) and equal auv-offline's run of the same draw."""
 
 from __future__ import annotations
 
@@ -7,16 +7,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from auv_campaign.batch import run_batch
+
 from auv_campaign.runner import Chunk, run_chunk
 from auv_campaign.sampling import CampaignError, load_campaign
+from auv_common.paths import path_from_config
 from auv_evaluation.closed_loop import run_closed_loop
-from auv_evaluation.metrics import compute_metrics
-from auv_los_guidance.paths import path_from_config
+from auv_evaluation.metrics import METRIC_ARRAYS, compute_metrics
 
 ROOT = Path(__file__).resolve().parents[1]
 CAMPAIGN = ROOT / "examples" / "missions" / "random_ridges.yaml"
-STATE = ("x", "z", "theta", "u", "w", "q", "s", "tau_u", "tau_q")
 
 
 @pytest.fixture(scope="module")
@@ -40,30 +39,28 @@ def test_each_waypoint_depth_is_drawn_per_trial(camp):
     assert load_campaign(CAMPAIGN, trials=4).draw(3) == camp.draw(3)  # reproducible
 
 
-@pytest.mark.parametrize("law", ["smc", "fsmc"])
-def test_batch_matches_the_scalar_loop_on_random_missions(camp, law):
-    cfgs = [camp.config(k) for k in range(4)]
-    res = run_batch(cfgs, law, capture=True)
-    for i, cfg in enumerate(cfgs):
-        ref = run_closed_loop(cfg, law)
-        tr = res.trial_trajectory(i)
-        assert len(tr["t"]) == len(ref["t"]), i  # ends on the same step: the mission's end
-        assert ref["t"][-1] < cfg["scenario.duration"] - 1.0
+def test_trials_end_with_their_mission_as_auv_offline_does(camp):
+    """A chunk of random missions under both laws: each record is the metrics of the full
+    run auv-offline makes of that draw, which ends at the last waypoint (not diverged)."""
+    recs = run_chunk(Chunk(("smc", "fsmc"), (0, 1, 2, 3), tuple(camp.draw(k) for k in range(4)),
+                           camp.base))
+    assert [(r["trial"], r["law"]) for r in recs] == [(k, law) for k in range(4)
+                                                      for law in ("smc", "fsmc")]
+    for r in recs:
+        cfg = camp.config(r["trial"])
+        ref = run_closed_loop(cfg, r["law"])
+        assert ref["t"][-1] < cfg["scenario.duration"] - 1.0  # the mission ended the run
         assert ref["s"][-1] >= path_from_config(cfg).length > ref["s"][-2]
-        for c in STATE:
-            np.testing.assert_allclose(tr[c], ref[c], rtol=0,
-                                       atol=1e-6 * max(1.0, float(np.max(np.abs(ref[c])))))
-        m_ref = compute_metrics(ref, law, cfg["scenario.t_ss"], cfg["guidance.U_d"])
-        m = res.trial_metrics(i)
-        for key, want in m_ref.items():
-            if key != "law":
-                assert m[key] == pytest.approx(want, rel=1e-6, abs=1e-9), (i, key)
-    assert not res.diverged.any()  # ended missions are complete, not lost
+        m_ref = compute_metrics(ref, r["law"], cfg["scenario.t_ss"], cfg["guidance.U_d"])
+        for key in METRIC_ARRAYS:
+            assert r[key] == pytest.approx(m_ref[key], rel=1e-12, abs=1e-15), (r["trial"], key)
+        assert r["t_end"] == ref["t"][-1] and not r["diverged"]  # complete, not lost
 
 
 def test_run_chunk_folds_waypoint_draws(camp):
-    recs = run_chunk(Chunk("fsmc", (0, 1), (camp.draw(0), camp.draw(1)), camp.base))
+    recs = run_chunk(Chunk(("fsmc",), (0, 1), (camp.draw(0), camp.draw(1)), camp.base))
     assert [r["trial"] for r in recs] == [0, 1] and not any(r["diverged"] for r in recs)
+    assert [r["draw"] for r in recs] == [camp.draw(0), camp.draw(1)]
 
 
 @pytest.mark.parametrize("entry, message", [

@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 import pytest
+
 from auv_common.config import default_config_path, load_params_file
 from auv_evaluation.bag import read_bag, stamp_gaps, trajectory
 from auv_evaluation.closed_loop import run_closed_loop

@@ -12,11 +12,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from auv_common.config import default_config_path
-from auv_evaluation.evaluate import main as evaluate_main
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from scipy.optimize import brentq
+
+from auv_common.config import default_config_path
+from auv_evaluation.evaluate import main as evaluate_main
 
 T0_NS = 1_700_000_000_123_000_000  # wall-clock stamps, as a real stack would write
 STATE_TOPIC, WRENCH_TOPIC = "/other/odom", "/other/cmd_wrench"

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from auv_evaluation.bag import REQUIRED_TOPICS, read_bag, trajectory
 from dds_helpers import (
     PYTHON,
@@ -43,9 +44,9 @@ def _evaluate(bag: Path, out: Path, *extra: str) -> dict:
     ("sim_node", "plant.m11", "-1.0", "(0, inf]"),
     ("sim_node", "sim.dt", "5.0", "[0.0001, 1]"),
     ("sim_node", "sim.mode", "fast", "'lockstep', 'realtime'"),
-    ("los_guidance_node", "path.type", "spiral", "'tanh', 'line', 'sine'"),
+    ("los_guidance_node", "path.type", "spiral", "'tanh', 'line', 'sine', 'waypoints'"),
     ("los_guidance_node", "guidance.delta_z", "0.0", "(0, inf]"),
-    ("fsmc_controller_node", "controller.law", "pid", "'smc', 'fsmc', 'smc_bl'"),
+    ("fsmc_controller_node", "controller.law", "pid", "'smc', 'fsmc', 'smc_bl', 'robust'"),
     ("fsmc_controller_node", "controller.k3", "nan", "(0, inf]"),
     ("fsmc_controller_node", "nominal.d33", "-3.0", "[0, inf]"),
 ])
@@ -57,7 +58,8 @@ def test_bad_parameter_stops_the_node_naming_it(runner, exe, param, value, allow
     assert p.rc == 2
     lines = [line for line in p.stderr().splitlines() if "bad configuration" in line]
     assert len(lines) == 1, p.stderr()
-    assert f"'{param}'" in lines[0] and value in lines[0] and allowed in lines[0], lines[0]
+    assert f"'{param}'" in lines[0] and value in lines[0], lines[0]
+    assert lines[0].endswith(allowed), lines[0]  # the whole range: every law, every path
 
 
 def test_missing_params_file_parameter_is_named(runner, tmp_path):
@@ -151,6 +153,55 @@ def test_nan_messages_never_reach_the_actuators(runner, tmp_path):
     t = trajectory(contents)
     s_e = np.hypot(t["x_e"], t["z_e"])
     assert np.isfinite(s_e).all() and s_e[-1] < s_e[0], "the loop lost the path"
+
+
+REPUBLISHER = r"""
+import json, math, time
+import rclpy
+from auv_common import ros_io
+rclpy.init()
+node = rclpy.create_node('republisher')
+pub = node.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE, ros_io.QOS_PUBLISH)
+got = []
+sub = node.create_subscription(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, lambda m: got.append(
+    (ros_io.stamp_ns(m.header.stamp), m.wrench.force.x, m.wrench.torque.y)), ros_io.QOS_RELIABLE)
+def answered(msg, stamp, limit=60.0):
+    # publish msg (again every 0.2 s, as the sim re-publishes) until a wrench stamped `stamp`
+    # arrives: no assumption on when guidance and controller have matched each other
+    end = time.monotonic() + limit
+    while time.monotonic() < end:
+        pub.publish(msg)
+        until = time.monotonic() + 0.2
+        while time.monotonic() < until:
+            rclpy.spin_once(node, timeout_sec=0.02)
+            if any(g[0] == stamp for g in got):
+                return True
+    return False
+good = [2.0, 11.0, 0.0, 1.5, 0.0, 0.0]
+assert answered(ros_io.state_msg(0, good), 0)
+bad = ros_io.state_msg(10_000_000, good)
+bad.pose.pose.position.z = math.nan
+assert answered(bad, 10_000_000)
+n = len(got)
+pub.publish(bad)  # a state re-published once more: answered with the wrench of its stamp
+end = time.monotonic() + 60.0
+while len(got) == n and time.monotonic() < end:
+    rclpy.spin_once(node, timeout_sec=0.05)
+print(json.dumps(got[n:]))
+"""
+
+
+def test_a_republished_state_after_a_zero_wrench_gets_that_zero_wrench(runner):
+    """The controller answers a repeated stamp with its last wrench. After a non-finite state
+    (zero wrench) that wrench is the zero one of that stamp: before the fix it re-sent the
+    previous state's wrench, whose stamp the sim ignores, so the sim waited for ever."""
+    gui = runner.node("los_guidance_node")
+    ctl = runner.node("fsmc_controller_node")
+    drv = runner.start("republisher", [PYTHON, "-c", REPUBLISHER])
+    assert runner.wait(drv, 120) and drv.rc == 0, runner.logs()
+    runner.stop([gui, ctl])
+    again = json.loads(drv.stdout().strip().splitlines()[-1])
+    assert again and all(w == [10_000_000, 0.0, 0.0] for w in again), again
 
 
 def test_out_of_order_state_is_dropped_by_guidance(runner, tmp_path):

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from auv_common.config import default_config_path, load_params_file
 from auv_evaluation.closed_loop import run_closed_loop
 from auv_evaluation.figures import make_figures

@@ -22,7 +22,11 @@ from pathlib import Path
 
 import pytest
 import websockets
-from auv_common.config import default_config_path, load_params_file
+from mcap.reader import make_reader
+from rosbags.typesys import Stores, get_typestore
+
+from auv_common.config import default_config_path, load_params_file, node_config
+from auv_live.params import SCHEMA_WITH_LIVE
 from dds_helpers import (
     SCENE_TOPICS,
     STATE_TOPIC,
@@ -33,8 +37,6 @@ from dds_helpers import (
     recorder_args,
     stamp_ns,
 )
-from mcap.reader import make_reader
-from rosbags.typesys import Stores, get_typestore
 
 # foxglove-sdk's current subprotocol first, the spec's v1 name as the fallback
 SUBPROTOCOLS = ("foxglove.sdk.v1", "foxglove.websocket.v1")
@@ -209,6 +211,7 @@ def frames_until_last_state(client: Client, sub: int, bag, runner: DdsRunner
 def test_live_view_of_a_lockstep_run(runner: DdsRunner, tmp_path) -> None:
     duration = 3.0
     cfg = load_params_file(default_config_path(), {"scenario.duration": duration})
+    cfg.update(node_config(default_config_path(), "scene_node", ("scene",), SCHEMA_WITH_LIVE))
     params = live_params(**{"scenario.duration": duration, "live.max_rate": 0.0})  # no cap
     bag = tmp_path / "bag"
     rec = runner.node("recorder", params, pre_args=recorder_args(bag, SCENE_TOPICS))
@@ -323,6 +326,7 @@ def test_rate_cap_spacing_newest_kept_and_exemptions() -> None:
     at the cap's rate; 0 and exempt topics are not capped; a negative live.max_rate is a
     bad parameter."""
     import numpy as np
+
     from auv_common.config import ConfigError, validate
     from auv_live.bridge import RateCap
 
@@ -350,7 +354,7 @@ def test_rate_cap_spacing_newest_kept_and_exemptions() -> None:
     assert 0.9 * span <= len(sent) <= span + 2  # the cap's rate, not far below it
     assert not RateCap(0.0).capped("/auv/state")
     with pytest.raises(ConfigError, match="live.max_rate"):
-        validate({"live.max_rate": -1.0}, ["live.max_rate"])
+        validate({"live.max_rate": -1.0}, ["live.max_rate"], SCHEMA_WITH_LIVE)
 
 
 def test_stamp_read_off_cdr_bytes_matches_rclpy() -> None:

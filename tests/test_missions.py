@@ -9,11 +9,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from auv_common.config import default_config_path, load_params_file
+from auv_common.paths import path_from_config
 from auv_evaluation.bag import read_bag, trajectory
 from auv_evaluation.closed_loop import run_closed_loop
 from auv_evaluation.metrics import compute_metrics
-from auv_los_guidance.paths import path_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
 # the missions are the params files there (a campaign file over missions sits beside them)

@@ -36,6 +36,9 @@ IMPORT_KEYS: dict[str, str | None] = {
     "matplotlib": "python3-matplotlib",
     "scipy": "python3-scipy",
     "pytest": "python3-pytest",
+    "hypothesis": "python3-hypothesis",
+    "numba": "python3-numba",
+    "skfuzzy": "python3-scikit-fuzzy-pip",
     "rosbags": "python3-rosbags-pip",
     "mcap_ros2": "mcap-ros2-support",
     "mcap": None,
@@ -205,6 +208,14 @@ def test_checker_reports_each_kind_of_manifest_error(tmp_path: Path) -> None:
     assert any("no requirements*.txt lists 'dask'" in p for p in problems), problems
     assert any("'requests_oauthlib'" in p and "IMPORT_KEYS" in p for p in problems), problems
     assert any("<test_depend>python3-scipy</test_depend>" in p for p in problems), problems
+
+
+def test_ruff_knows_every_suite_package_as_first_party() -> None:
+    """One import block per package wherever ruff runs (the repository, a colcon copy)."""
+    import tomllib
+
+    conf = tomllib.loads((ROOT / "ruff.toml").read_text())
+    assert SUITE <= set(conf["lint"]["isort"]["known-first-party"])
 
 
 def test_requirement_names_parses_specifiers_extras_and_comments(tmp_path: Path) -> None:

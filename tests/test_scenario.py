@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+
 from auv_common.config import default_config_path, load_params_file
 from auv_evaluation.closed_loop import COLUMNS, run_closed_loop
 from auv_evaluation.metrics import (
@@ -13,11 +14,15 @@ from auv_evaluation.metrics import (
     SPEC_BOUNDS,
     compute_metrics,
     spec_failures,
-    total_variation_rate,
 )
 from auv_evaluation.offline import main as offline_main
 
 LAWS = ("smc", "fsmc")
+
+
+def total_variation_rate(t: np.ndarray, y: np.ndarray) -> float:
+    """Total variation of y per second over the span of t (numpy, independent of the tools)."""
+    return float(np.sum(np.abs(np.diff(y))) / (t[-1] - t[0]))
 
 
 @pytest.fixture(scope="module")

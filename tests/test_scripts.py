@@ -19,6 +19,7 @@ import signal
 from pathlib import Path
 
 import pytest
+
 from auv_evaluation.bag import read_bag
 from dds_helpers import CONFIG, PYTHON, ROOT, RUN_NODES, VENV_BIN, DdsRunner
 

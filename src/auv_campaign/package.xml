@@ -12,7 +12,6 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>auv_common</exec_depend>
   <exec_depend>auv_evaluation</exec_depend>
-  <exec_depend>auv_los_guidance</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-ruff-pip</test_depend>

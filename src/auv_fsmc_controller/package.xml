@@ -15,6 +15,9 @@
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-ruff-pip</test_depend>
+  <test_depend>python3-scikit-fuzzy-pip</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-numpy</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -13,7 +13,6 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>auv_common</exec_depend>
-  <exec_depend>auv_los_guidance</exec_depend>
   <exec_depend>auv_bag_tools</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <!-- foxglove-sdk from PyPI (requirements.txt): no rosdep key -->

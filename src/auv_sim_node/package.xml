@@ -13,10 +13,12 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>auv_common</exec_depend>
-  <exec_depend>auv_los_guidance</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-ruff-pip</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-scipy</test_depend>
+  <test_depend>python3-numpy</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -15,7 +15,6 @@ import sys
 import time
 from pathlib import Path
 
-from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.serialization import deserialize_message
@@ -24,6 +23,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from auv_common import ros_io
+from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 
 # Parameters stored in the bag's metadata custom_data (auv.<name>) for the evaluator.
 RUN_INFO = ("controller.law", "scenario.duration", "scenario.t_ss", "sim.dt", "sim.mode",

@@ -14,13 +14,13 @@ import sys
 import time
 from pathlib import Path
 
-from auv_common.config import ConfigError
-from auv_common.ros_runtime import SuiteNode, run_node
 from rclpy.utilities import remove_ros_args
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from auv_common import ros_io
+from auv_common.config import ConfigError
+from auv_common.ros_runtime import SuiteNode, run_node
 
 MATCH_SETTLE = 0.5  # s wall between "subscribers matched" and the first message
 

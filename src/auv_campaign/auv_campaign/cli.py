@@ -21,13 +21,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-from auv_common.config import ConfigError
-from auv_evaluation.closed_loop import run_closed_loop
-from auv_evaluation.metrics import compute_metrics, spec_failures
-
 from auv_campaign import report
 from auv_campaign.runner import MAX_CHUNK, auto_chunk_size, execute, plan_chunks
 from auv_campaign.sampling import LAW_SETS, Campaign, load_campaign
+from auv_common.config import ConfigError
+from auv_evaluation.closed_loop import run_closed_loop
+from auv_evaluation.metrics import compute_metrics, spec_failures
 
 
 def _machine() -> str:

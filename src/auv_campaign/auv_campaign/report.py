@@ -14,12 +14,12 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
-from auv_evaluation.metrics import SPEC_BOUNDS
 from matplotlib import rc_context
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from auv_campaign.sampling import Campaign
+from auv_evaluation.metrics import SPEC_BOUNDS
 
 Record = Mapping[str, Any]
 

@@ -1,8 +1,9 @@
 """Campaign execution: trials split into chunks, run in-process, on local processes or Dask.
 
-A chunk is (law, trial indices, their draws, the base config); :func:`run_chunk` builds the
-trials' configs and runs them as one batch. Every trial's result depends only on its own
-config (the batched engine is element-wise), so results are identical for any split.
+A chunk is (laws, trial indices, their draws, the base config); :func:`run_chunk` builds each
+trial's config once and runs it under every law with the one closed loop of auv-offline
+(auv_evaluation.closed_loop, compiled). Every trial's result depends only on its own config,
+so results are identical for any split.
 """
 
 from __future__ import annotations
@@ -16,63 +17,68 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Sequence, TextIO
 
-from auv_common.config import validate
-from auv_evaluation.metrics import SPEC_BOUNDS, spec_failures
+from auv_campaign.sampling import Campaign, CampaignError, trial_config
+from auv_common.config import ConfigError
+from auv_evaluation.closed_loop import run_metrics
+from auv_evaluation.metrics import METRIC_ARRAYS, SPEC_BOUNDS, spec_failures
 
-from auv_campaign.batch import METRIC_ARRAYS, run_batch
-from auv_campaign.sampling import Campaign, CampaignError, fold_indexed
-
-MAX_CHUNK = 2000  # trials per batch: the engine's cost per trial-step is flat from ~1000 on
+MAX_CHUNK = 500  # trials per chunk: small enough to spread over the workers and report often
 
 
 def auto_chunk_size(n_trials: int, workers: int = 1) -> int:
-    """Trials per chunk: at most MAX_CHUNK, and at least one chunk per worker and law."""
-    return max(1, min(MAX_CHUNK, math.ceil(n_trials / max(1, workers))))
+    """Trials per chunk: at most MAX_CHUNK, and at least four chunks per worker."""
+    return max(1, min(MAX_CHUNK, math.ceil(n_trials / max(1, 4 * workers))))
 
 
 @dataclass(frozen=True)
 class Chunk:
-    """One batch of trials under one law; picklable (sent to processes and Dask workers)."""
+    """Trials run under each of ``laws``; picklable (sent to processes and Dask workers)."""
 
-    law: str
+    laws: tuple[str, ...]
     trials: tuple[int, ...]
     draws: tuple[dict[str, float], ...]
     base: dict[str, Any]
 
 
+def trial_record(trial: int, law: str, draw: dict[str, float], metrics: dict[str, Any],
+                 t_end: float, ending: str) -> dict[str, Any]:
+    """One trial's record: its metrics, how it ended and its verdict against the bounds."""
+    rec: dict[str, Any] = {"trial": trial, "law": law}
+    rec.update({key: metrics[key] for key in ("t_ss", *METRIC_ARRAYS)})
+    diverged = ending == "diverged"
+    rec["diverged"] = diverged
+    rec["t_end"] = t_end
+    fails = spec_failures(metrics) if all(math.isfinite(metrics[b]) for b in SPEC_BOUNDS) \
+        else [f"{b} = {metrics[b]}" for b in SPEC_BOUNDS if not math.isfinite(metrics[b])]
+    if diverged:
+        fails = [f"diverged at t = {t_end:.2f} s", *fails]
+    rec["spec_failures"] = fails
+    rec["success"] = not fails
+    rec["draw"] = dict(draw)
+    return rec
+
+
 def run_chunk(chunk: Chunk, progress: Callable[[int], None] | None = None
               ) -> list[dict[str, Any]]:
-    """Run one chunk as a batch; one record per trial (trial, law, draw, metrics, verdict)."""
-    cfgs = []
-    for draw in chunk.draws:
-        values = dict(chunk.base)
-        values.update(draw)
-        cfgs.append(validate(fold_indexed(values)))
-    n = len(cfgs)
-    res = run_batch(cfgs, chunk.law,
-                    progress=None if progress is None else (lambda steps: progress(steps * n)))
+    """Run one chunk; one record per trial and law (trial, law, draw, metrics, verdict)."""
+    steps = _steps_per_run(chunk.base)
     out = []
-    for i, (k, draw) in enumerate(zip(chunk.trials, chunk.draws)):
-        m = res.trial_metrics(i)
-        rec: dict[str, Any] = {"trial": k, "law": chunk.law}
-        rec.update({key: m[key] for key in ("t_ss", *METRIC_ARRAYS)})
-        diverged = bool(res.diverged[i])
-        rec["diverged"] = diverged
-        rec["t_end"] = float(res.t_end[i])
-        fails = spec_failures(m) if all(math.isfinite(m[b]) for b in SPEC_BOUNDS) else [
-            f"{b} = {m[b]}" for b in SPEC_BOUNDS if not math.isfinite(m[b])]
-        if diverged:
-            fails = [f"diverged at t = {rec['t_end']:.2f} s", *fails]
-        rec["spec_failures"] = fails
-        rec["success"] = not fails
-        rec["draw"] = dict(draw)
-        out.append(rec)
+    for k, draw in zip(chunk.trials, chunk.draws):
+        try:
+            cfg = trial_config(chunk.base, draw)
+        except ConfigError as exc:
+            raise CampaignError(f"trial {k}: {exc}") from None
+        for law in chunk.laws:
+            metrics, t_end, ending = run_metrics(cfg, law)
+            out.append(trial_record(k, law, draw, metrics, t_end, ending))
+        if progress is not None:
+            progress(steps * len(chunk.laws))
     return out
 
 
 def plan_chunks(campaign: Campaign, chunk_size: int | None = None,
                 trials: Sequence[int] | None = None) -> list[Chunk]:
-    """Chunks of at most ``chunk_size`` (default :func:`auto_chunk_size`) trials per law."""
+    """Chunks of at most ``chunk_size`` (default :func:`auto_chunk_size`) trials."""
     if chunk_size is None:
         chunk_size = auto_chunk_size(campaign.n_trials)
     if chunk_size < 1:
@@ -81,12 +87,9 @@ def plan_chunks(campaign: Campaign, chunk_size: int | None = None,
     draws = {k: campaign.draw(k) for k in idx}
     for k in idx[:1]:
         campaign.config(k, draws[k])
-    chunks = []
-    for law in campaign.laws:
-        for lo in range(0, len(idx), chunk_size):
-            part = tuple(idx[lo:lo + chunk_size])
-            chunks.append(Chunk(law, part, tuple(draws[k] for k in part), campaign.base))
-    return chunks
+    return [Chunk(campaign.laws, part, tuple(draws[k] for k in part), campaign.base)
+            for part in (tuple(idx[lo:lo + chunk_size])
+                         for lo in range(0, len(idx), chunk_size))]
 
 
 class ProgressBar:
@@ -150,9 +153,12 @@ def _run_chunk_reporting(chunk: Chunk) -> list[dict[str, Any]]:
     return run_chunk(chunk, progress=lambda n: _QUEUE.put(n))
 
 
+def _steps_per_run(base: dict[str, Any]) -> int:
+    return int(round(float(base["scenario.duration"]) / float(base["sim.dt"])))
+
+
 def _steps(chunk: Chunk) -> int:
-    dt = float(chunk.base["sim.dt"])
-    return int(round(float(chunk.base["scenario.duration"]) / dt)) * len(chunk.trials)
+    return _steps_per_run(chunk.base) * len(chunk.trials) * len(chunk.laws)
 
 
 def execute(chunks: Sequence[Chunk], workers: int = 1, scheduler: str | None = None,
@@ -184,7 +190,8 @@ def execute(chunks: Sequence[Chunk], workers: int = 1, scheduler: str | None = N
             results = [f.result() for f in futures]
             _drain(q, bar)
     bar.close()
-    order = {law: i for i, law in enumerate(dict.fromkeys(c.law for c in chunks))}
+    order = {law: i for i, law in enumerate(dict.fromkeys(law for c in chunks
+                                                          for law in c.laws))}
     records = [r for part in results for r in part]
     records.sort(key=lambda r: (order[r["law"]], r["trial"]))
     return records

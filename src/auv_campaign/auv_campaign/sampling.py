@@ -42,27 +42,30 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
+
 from auv_common.config import (
     SCHEMA,
     ConfigError,
     default_config_path,
     load_params_file,
     read_yaml_mapping,
-    validate,
+    validate_changes,
 )
-from auv_los_guidance.paths import path_from_config
+from auv_common.paths import path_from_config
 
-from auv_campaign.batch import COMMON, LAW_CODES
-
+# Parameters every trial of a campaign shares: its time grid (the report's per-step figures
+# and t_ss) and the path type.
+COMMON = ("scenario.duration", "scenario.t_ss", "sim.dt", "sim.substeps", "path.type")
+LAWS = SCHEMA["controller.law"].choices
 # Parameters a campaign may sample: the float parameters that the closed loop reads,
-# except those every trial of a batch must share.
+# except those every trial shares.
 SAMPLEABLE = tuple(name for name, spec in SCHEMA.items()
                    if spec.kind is float and name not in COMMON
                    and name.split(".")[0] in ("plant", "nominal", "disturbance", "initial",
                                               "path", "guidance", "controller", "fuzzy"))
 KEYS = {"name", "base", "seed", "trials", "law", "duration", "overrides", "parameters"}
 LAW_SETS = {"both": ("smc", "fsmc"), "all": ("smc", "fsmc", "robust"),
-            **{law: (law,) for law in LAW_CODES}}
+            **{law: (law,) for law in LAWS}}
 
 
 class CampaignError(ConfigError):
@@ -272,15 +275,23 @@ class Campaign:
 
         A waypoint path is built too, so a draw that cannot be joined is named here.
         """
-        values = dict(self.base)
-        values.update(self.draw(trial) if draw is None else draw)
         try:
-            cfg = validate(fold_indexed(values))
-            if cfg["path.type"] == "waypoints":
-                path_from_config(cfg)
-            return cfg
+            return trial_config(self.base, self.draw(trial) if draw is None else draw)
         except ConfigError as exc:
             raise CampaignError(f"trial {trial}: {exc}") from None
+
+
+def trial_config(base: Mapping[str, Any], draw: Mapping[str, float]) -> dict[str, Any]:
+    """The validated flat config of a campaign's (validated) base with one trial's draw;
+    ConfigError naming the parameter (a waypoint list that cannot be joined included)."""
+    values = dict(base)
+    values.update(draw)
+    folded = fold_indexed(values)
+    changed = {INDEXED.match(k)["name"] if "[" in k else k for k in draw}
+    cfg = validate_changes(base, {k: folded[k] for k in changed})
+    if cfg["path.type"] == "waypoints":
+        path_from_config(cfg)
+    return cfg
 
 
 def _resolve_base(base: Any, campaign_dir: Path) -> Path:

@@ -9,6 +9,7 @@ validates them with :func:`validate`.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -205,32 +206,14 @@ def _build_schema() -> dict[str, ParamSpec]:
         ParamSpec("fuzzy.rate_q", float, "kappa_q rate at full fuzzy output [rad/s^3]", **gain),
         ParamSpec("fuzzy.width", float, "Gaussian set width on the normalised input",
                   lo=0.0, lo_open=True, hi=2.0),
-        ParamSpec("live.host", str,
-                  "live_bridge: address the Foxglove WebSocket server listens on "
-                  "(0.0.0.0 / :: : every interface)",
-                  choices=("127.0.0.1", "localhost", "::1", "0.0.0.0", "::")),
-        ParamSpec("live.port", int, "live_bridge: TCP port (0: any free port)", lo=0, hi=65535),
-        ParamSpec("live.topics", str,
-                  "live_bridge: topics to serve: every suite topic, or the /scene/* ones",
-                  choices=("all", "scene")),
-        ParamSpec("live.backlog", int,
-                  "live_bridge: messages queued per client before the oldest is dropped",
-                  lo=1, hi=1_000_000),
-        ParamSpec("live.max_rate", float,
-                  "live_bridge: most messages per topic and wall second forwarded; more are "
-                  "dropped at the bridge, the newest kept (/sim/status, /suite/events and "
-                  "/scene/path never; 0: every message) [Hz]", lo=0.0, hi=100_000.0),
-        ParamSpec("scene.rate", float, "scene_node: marker rate in sim time [Hz]",
-                  lo=0.0, lo_open=True, hi=1000.0),
-        ParamSpec("scene.path_step", float, "scene_node: path sampling step in s [m]",
-                  lo=1e-3, hi=100.0),
-        ParamSpec("scene.hull_length", float, "scene_node: drawn hull length [m]", **gain),
-        ParamSpec("scene.hull_diameter", float, "scene_node: drawn hull diameter [m]", **gain),
     ]
     return {s.name: s for s in specs}
 
 
 SCHEMA: dict[str, ParamSpec] = _build_schema()
+# Parameter namespaces another package owns and validates (its nodes' own schema): a params
+# file may hold them beside the core ones.
+OWNED_ELSEWHERE = {"live": "auv_live", "scene": "auv_live"}
 
 
 def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -245,25 +228,65 @@ def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def validate(values: Mapping[str, Any], names: Iterable[str] | None = None) -> dict[str, Any]:
+def validate(values: Mapping[str, Any], names: Iterable[str] | None = None,
+             schema: Mapping[str, ParamSpec] = SCHEMA) -> dict[str, Any]:
     """Check ``names`` (default: the whole schema) in ``values``; return them coerced.
 
-    Cross-parameter rules (bounds ordering) are checked too.
+    Cross-parameter rules (bounds ordering) are checked too. ``schema``: the suite's core
+    one, or a package's own with it (auv_live.params).
     """
-    wanted = list(SCHEMA) if names is None else list(names)
+    wanted = list(schema) if names is None else list(names)
     out: dict[str, Any] = {}
     for name in wanted:
         if name not in values:
-            raise ConfigError(f"parameter '{name}' is missing ({SCHEMA[name].description})",
+            raise ConfigError(f"parameter '{name}' is missing ({schema[name].description})",
                               name)
         try:
-            out[name] = SCHEMA[name].check(values[name])
+            out[name] = schema[name].check(values[name])
         except ConfigError as exc:
             raise ConfigError(str(exc), name) from None
+    check_rules(out)
+    return out
+
+
+def schema_names(prefixes: Iterable[str], schema: Mapping[str, ParamSpec] = SCHEMA
+                 ) -> list[str]:
+    """Schema parameters equal to or under any of the prefixes."""
+    prefixes = tuple(prefixes)
+    return [n for n in schema if any(n == p or n.startswith(p + ".") for p in prefixes)]
+
+
+def node_config(path: str | Path, node: str, prefixes: Iterable[str],
+                schema: Mapping[str, ParamSpec] = SCHEMA,
+                overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The parameters under ``prefixes`` that node ``node`` reads from a params file (``/**``
+    and its own section), validated as the node validates them at start."""
+    values = read_params_file(path, node)
+    values.update(overrides or {})
+    return validate(values, schema_names(prefixes, schema), schema)
+
+
+def check_rules(values: Mapping[str, Any]) -> None:
+    """The cross-parameter rules (bounds ordering) among the names present in ``values``."""
     for lo, hi in (("fuzzy.kappa_u_min", "fuzzy.kappa_u_max"),
                    ("fuzzy.kappa_q_min", "fuzzy.kappa_q_max")):
-        if lo in out and hi in out and out[lo] > out[hi]:
-            raise ConfigError(f"parameter '{lo}' = {out[lo]!r} exceeds '{hi}' = {out[hi]!r}", lo)
+        if lo in values and hi in values and values[lo] > values[hi]:
+            raise ConfigError(f"parameter '{lo}' = {values[lo]!r} exceeds '{hi}' = "
+                              f"{values[hi]!r}", lo)
+
+
+def validate_changes(valid: Mapping[str, Any], changes: Mapping[str, Any]) -> dict[str, Any]:
+    """A validated config with ``changes`` applied: what :func:`validate` gives for the
+    merged values, checking only the changed names (and the cross-parameter rules)."""
+    out = {name: valid[name] for name in SCHEMA}
+    for name, value in changes.items():
+        if name not in SCHEMA:
+            raise ConfigError(f"unknown parameter '{name}'", name)
+        try:
+            out[name] = SCHEMA[name].check(value)
+        except ConfigError as exc:
+            raise ConfigError(str(exc), name) from None
+    check_rules(out)
     return out
 
 
@@ -301,10 +324,12 @@ def read_params_file(path: str | Path, node_name: str | None = None) -> dict[str
 def load_params_file(path: str | Path, overrides: Mapping[str, Any] | None = None,
                      overrides_from: str | Mapping[str, str] = "override"
                      ) -> dict[str, Any]:
-    """Read, apply ``overrides`` (dotted keys) and validate the whole schema.
+    """Read, apply ``overrides`` (dotted keys) and validate the core schema.
 
-    An error names where the offending value came from: the file, or for a name given in
-    ``overrides`` its ``overrides_from`` label (one for all, e.g. ``--set``, or per name).
+    Parameters under a namespace of :data:`OWNED_ELSEWHERE` belong to that package's nodes,
+    which validate them, and are left out; any other name the schema does not know is an
+    error. An error names where the offending value came from: the file, or for a name given
+    in ``overrides`` its ``overrides_from`` label (one for all, e.g. ``--set``, or per name).
     """
     values = read_params_file(path)
     overrides = dict(overrides or {})
@@ -317,7 +342,8 @@ def load_params_file(path: str | Path, overrides: Mapping[str, Any] | None = Non
             return overrides_from
         return overrides_from.get(name, "override")
 
-    unknown = sorted(k for k in values if k not in SCHEMA and k != "use_sim_time")
+    unknown = sorted(k for k in values if k not in SCHEMA and k != "use_sim_time"
+                     and k.split(".")[0] not in OWNED_ELSEWHERE)
     if unknown:
         raise ConfigError(f"{origin(unknown[0])}: unknown parameter '{unknown[0]}'")
     try:
@@ -348,3 +374,13 @@ def default_config_path() -> Path:
         raise ConfigError(f"no default config: auv_bringup not found ({exc}); "
                           "pass --config FILE") from None
     return share / "config" / "paper_scenario.yaml"
+
+
+@functools.cache
+def _paper_config() -> dict[str, Any]:
+    return load_params_file(default_config_path())
+
+
+def paper_config() -> dict[str, Any]:
+    """A fresh copy of the paper's scenario (the default params file), validated."""
+    return dict(_paper_config())

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-SIM = "sim_node"  # the source a sim line starts with
+SIM = "sim_node"  # the source a sim line starts with (the sim node's name)
 _WRENCH_WAIT = re.compile(rf"^{SIM}: wrench wait at t_ns=(\d+) ended after ([0-9.]+) s$")
 
 
@@ -14,9 +14,9 @@ def line(source: str, text: str) -> str:
 
 
 def wrench_wait(t_ns: int, waited: float) -> str:
-    """The sim's own account of a wrench wait it warned about; ``waited`` s of wall time from
-    the step's first publish; ``SimNode.event`` sends it as ``line(SIM, …)``."""
-    return f"wrench wait at t_ns={t_ns} ended after {waited:.3f} s"
+    """The sim's own account of a wrench wait it warned about, as the line it publishes:
+    ``waited`` s of wall time from the step's first publish."""
+    return line(SIM, f"wrench wait at t_ns={t_ns} ended after {waited:.3f} s")
 
 
 def parse_wrench_wait(text: str) -> tuple[int, float] | None:

@@ -259,13 +259,12 @@ def guidance_msgs(t_ns: int, g) -> dict[str, object]:
 
 
 class ControllerReference:
-    """What eq. (24) needs, decoded from the guidance messages of one stamp."""
+    """What eq. (24) needs, decoded from the guidance messages of one stamp
+    (auv_fsmc_controller.nominal.Reference)."""
 
-    __slots__ = ("alpha", "alpha_dot", "u_d", "u_d_dot", "q_d", "q_d_dot", "sigma")
+    __slots__ = ("alpha_dot", "u_d", "u_d_dot", "q_d", "q_d_dot", "sigma")
 
-    def __init__(self, alpha: float, los: Vector3Stamped, ref: TwistStamped,
-                 ff: AccelStamped) -> None:
-        self.alpha = alpha
+    def __init__(self, los: Vector3Stamped, ref: TwistStamped, ff: AccelStamped) -> None:
         self.sigma = los.vector.z
         self.u_d = ref.twist.linear.x
         self.q_d = ref.twist.angular.y

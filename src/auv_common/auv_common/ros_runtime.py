@@ -8,31 +8,29 @@ import os
 import signal
 import sys
 import time
-from typing import Any, Callable, Iterable, NoReturn
+from typing import Any, Callable, Iterable, Mapping, NoReturn
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
-from auv_common.config import SCHEMA, ConfigError, validate
+from auv_common import events, ros_io
+from auv_common.config import SCHEMA, ConfigError, ParamSpec, schema_names, validate
+from auv_common.exits import Exit
 from auv_common.fastdds import detach_participant_listener, use_suite_profile
 
 
-def schema_names(prefixes: Iterable[str]) -> list[str]:
-    """Schema parameters equal to or under any of the prefixes."""
-    prefixes = tuple(prefixes)
-    return [n for n in SCHEMA if any(n == p or n.startswith(p + ".") for p in prefixes)]
-
-
-def declare_and_validate(node: Node, prefixes: Iterable[str]) -> dict[str, Any]:
+def declare_and_validate(node: Node, prefixes: Iterable[str],
+                         schema: Mapping[str, ParamSpec] = SCHEMA) -> dict[str, Any]:
     """Declare the schema parameters under ``prefixes`` on ``node`` and validate their values.
 
-    Raises ConfigError naming the first missing or bad parameter.
+    ``schema``: the core one, or a package's own with it (auv_live.params). Raises
+    ConfigError naming the first missing or bad parameter.
     """
-    names = schema_names(prefixes)
+    names = schema_names(prefixes, schema)
     for name in names:
-        spec = SCHEMA[name]
+        spec = schema[name]
         node.declare_parameter(name, None, ParameterDescriptor(
             description=spec.description, additional_constraints=f"allowed {spec.range_text()}",
             dynamic_typing=True, read_only=True))
@@ -41,21 +39,35 @@ def declare_and_validate(node: Node, prefixes: Iterable[str]) -> dict[str, Any]:
         value = node.get_parameter(name).value
         if value is not None:
             values[name] = value
-    return validate(values, names)
+    return validate(values, names, schema)
 
 
 class SuiteNode(Node):
-    """A node that can ask its main loop to stop with an exit code."""
+    """A node that can ask its main loop to stop with an exit code, and say what happened
+    on /suite/events (``events`` False: a node that publishes nothing, e.g. the recorder)."""
 
-    def __init__(self, name: str) -> None:
+    def __init__(self, name: str, events: bool = True) -> None:
         super().__init__(name)
         self.finished = False
-        self.exit_code = 0
+        self.exit_code = Exit.OK
         self.last_activity = time.monotonic()  # nodes that drain on exit update it
+        self.rejected = 0  # inputs or outputs rejected (reject)
+        self.pub_events = (self.create_publisher(ros_io.String, ros_io.TOPIC_EVENTS,
+                                                 ros_io.QOS_PUBLISH) if events else None)
 
-    def finish(self, code: int = 0) -> None:
+    def finish(self, code: Exit = Exit.OK) -> None:
         self.finished = True
         self.exit_code = code
+
+    def event(self, text: str) -> None:
+        """One line on /suite/events from this node: ``<node name>: <text>``."""
+        self.pub_events.publish(ros_io.String(data=events.line(self.get_name(), text)))
+
+    def reject(self, text: str) -> None:
+        """A rejected input or output: counted, on /suite/events, in the log (rate-limited)."""
+        self.rejected += 1
+        self.event(text)
+        self.get_logger().warning(text, throttle_duration_sec=1.0)
 
 
 TEARDOWN_WATCHDOG = 0.6  # s of DDS teardown (measured 12-27 ms, idle or loaded) to a forced exit
@@ -105,7 +117,7 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
     SIGINT / SIGTERM never shut rclpy down under a running callback: they set a flag, the
     loop ends at its next turn (<= SPIN_TIMEOUT) and the node is torn down from the main
     thread; the process then ends via :func:`end_process` with the node's exit code. Returns
-    (2) only when the configuration is bad, before any node exists.
+    Exit.BAD_CONFIG only when the configuration is bad, before any node exists.
     ``drain`` > 0 (the recorder): after a signal keep taking messages until none came for
     0.1 s, for at most ``drain`` s, so what was in flight when the signal came is kept.
     """
@@ -122,7 +134,7 @@ def run_node(factory: Callable[[], SuiteNode], args: list[str] | None = None,
         name = os.path.basename(sys.argv[0]) or "auv"
         rclpy.logging.get_logger(name).fatal(f"bad configuration: {exc}")
         rclpy.try_shutdown()
-        return 2
+        return Exit.BAD_CONFIG
     executor.add_node(node)
     faulthandler.register(signal.SIGUSR1, all_threads=True)  # a hung node shows its stacks
     node.get_logger().debug(profile)

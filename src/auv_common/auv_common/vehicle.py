@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
-from typing import Mapping
+from typing import Mapping, NamedTuple
 
 
-@dataclass(frozen=True)
-class Coefficients:
+class Coefficients(NamedTuple):
     """Hydrodynamic coefficients of eq. (3) (true plant) or eq. (5) (nominal)."""
 
     m11: float  # kg
@@ -27,5 +25,5 @@ class Coefficients:
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, float]) -> Coefficients:
-        """Build from a mapping holding every field name."""
-        return cls(**{f.name: float(values[f.name]) for f in fields(cls)})
+        """Build from a mapping holding every field name (as floats)."""
+        return cls(*(float(values[name]) for name in cls._fields))

@@ -2,7 +2,7 @@
 
 A bag from another controller has the vehicle state and the wrench, not the suite's
 virtual target. The errors are then taken at the path point nearest the vehicle, found by
-:func:`auv_los_guidance.paths.track_nearest_s` (each sample's search starts at the previous
+:func:`auv_common.paths.track_nearest_s` (each sample's search starts at the previous
 sample's s, so it follows the path instead of jumping to another part of it):
 s_e = |p - P(s*)|, nu_e = theta - alpha - nu_F(s*) (wrapped), U_e = U - U_d. There x_e = 0
 (the nearest point is the orthogonal projection), so eq. (9) gives z_e = the signed distance.
@@ -15,9 +15,16 @@ import math
 from typing import Any, Mapping
 
 import numpy as np
-from auv_los_guidance.paths import Path, nearest_s, path_end, track_nearest_s
 
-from auv_evaluation.metrics import METRIC_KEYS, total_variation_rate
+from auv_common.numerics import wrap_angle
+from auv_common.paths import Path, frenet_errors, nearest_s, path_end, track_nearest_s
+from auv_evaluation.metrics import (
+    METRIC_ARRAYS,
+    METRIC_KEYS,
+    metrics_start,
+    metrics_update,
+    metrics_values,
+)
 
 # Why a metric or figure is missing from a bag that has only state and wrench.
 ABSENT_WITHOUT_GUIDANCE = {
@@ -29,11 +36,6 @@ ABSENT_WITHOUT_GUIDANCE = {
     "fig10_gains.png": "needs kappa_u, kappa_q from /controller/gains",
 }
 SEARCH_SPAN = 100.0  # m of s either side of guidance.s0 for the first sample's global search
-
-
-def wrap(a: np.ndarray) -> np.ndarray:
-    """Angles wrapped to (-pi, pi]."""
-    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
 
 
 def nearest_columns(path: Path, x: np.ndarray, z: np.ndarray, theta: np.ndarray,
@@ -49,13 +51,17 @@ def nearest_columns(path: Path, x: np.ndarray, z: np.ndarray, theta: np.ndarray,
     if math.isfinite(path_end(path)):
         lo = max(lo, 0.0)
     s0 = nearest_s(path, float(x[0]), float(z[0]), lo, s_guess + SEARCH_SPAN)
-    s = np.array(track_nearest_s(path, x.tolist(), z.tolist(), s0))
-    pts = np.array([path.point(v)[:3] for v in s.tolist()])
-    x_F, z_F, nu_F = pts[:, 0], pts[:, 1], pts[:, 2]
-    cF, sF = np.cos(nu_F), np.sin(nu_F)
-    dx, dz = x - x_F, z - z_F
-    return {"s": s, "x_F": x_F, "z_F": z_F, "nu_F": nu_F, "x_e": dx * cF - dz * sF,
-            "z_e": dx * sF + dz * cF, "nu_e": wrap(theta - alpha - nu_F)}  # eq. (9)
+    s = track_nearest_s(path, x.tolist(), z.tolist(), s0)
+    cols: dict[str, list[float]] = {k: [] for k in ("x_F", "z_F", "nu_F", "x_e", "z_e", "nu_e")}
+    for sk, xk, zk, th, al in zip(s, x.tolist(), z.tolist(), theta.tolist(), alpha.tolist()):
+        p = path.point(sk)
+        x_e, z_e = frenet_errors(p, xk, zk)  # eq. (9)
+        for name, v in (("x_F", p.x_F), ("z_F", p.z_F), ("nu_F", p.nu_F), ("x_e", x_e),
+                        ("z_e", z_e), ("nu_e", wrap_angle(th - al - p.nu_F))):
+            cols[name].append(v)
+    out = {"s": np.array(s)}
+    out.update({k: np.array(v) for k, v in cols.items()})
+    return out
 
 
 def zoh(t_src: np.ndarray, y: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -66,35 +72,43 @@ def zoh(t_src: np.ndarray, y: np.ndarray, t: np.ndarray) -> np.ndarray:
     return out
 
 
+def _metrics(m) -> dict[str, float]:
+    return dict(zip(METRIC_ARRAYS, metrics_values(m)))
+
+
 def input_metrics(t: np.ndarray, tau_u: np.ndarray, tau_q: np.ndarray, t_ss: float,
                   t_end: float) -> dict[str, float]:
     """Total variation per second (t >= t_ss) and energy of the wrench's own samples.
 
     Energy is the left-rectangle integral of tau^2 with each sample held until the next
-    (the last one until t_end, the last state), as the suite's metrics do.
+    (the last one until t_end, the last state), as the suite's metrics do; the total
+    variation is over the wrench samples from t_ss on.
     """
-    ss = t >= t_ss
-    widths = np.diff(np.append(t, max(t_end, t[-1])))
-    return {"tv_tau_u_ss": total_variation_rate(t[ss], tau_u[ss]) if ss.any() else 0.0,
-            "tv_tau_q_ss": total_variation_rate(t[ss], tau_q[ss]) if ss.any() else 0.0,
-            "energy_tau_u": float(np.sum(tau_u ** 2 * widths)),
-            "energy_tau_q": float(np.sum(tau_q ** 2 * widths))}
+    m = metrics_start(t_ss)
+    for tk, u, q in zip(t.tolist(), tau_u.tolist(), tau_q.tolist()):
+        m = metrics_update(m, tk, 0.0, 0.0, 0.0, 0.0, 0.0, u, q, False)
+    tv = _metrics(m)
+    held = _metrics(metrics_update(m, max(t_end, m.t), 0.0, 0.0, 0.0, 0.0, 0.0, m.tau_u,
+                                   m.tau_q, False))
+    return {"tv_tau_u_ss": tv["tv_tau_u_ss"], "tv_tau_q_ss": tv["tv_tau_q_ss"],
+            "energy_tau_u": held["energy_tau_u"], "energy_tau_q": held["energy_tau_q"]}
 
 
 def path_metrics(traj: Mapping[str, np.ndarray], t_ss: float, U_d: float) -> dict[str, float]:
     """Error metrics of the nearest-point columns (keys as in METRIC_KEYS)."""
-    t = np.asarray(traj["t"], dtype=float)
-    ss = t >= t_ss
-    if not ss.any():
-        raise ValueError(f"run ends at t = {t[-1]:.3f} s, before t_ss = {t_ss} s")
-    s_e = np.hypot(traj["x_e"], traj["z_e"])
-    z = np.asarray(traj["z"], dtype=float)
-    return {"s_e_max_ss": float(np.max(s_e[ss])),
-            "nu_e_max_ss": float(np.max(np.abs(traj["nu_e"][ss]))),
-            "U_e_max_ss": float(np.max(np.abs(np.asarray(traj["U"])[ss] - U_d))),
-            "final_depth_error": float(abs(z[-1] - traj["z_F"][-1])),
-            "min_depth": float(np.min(z)), "max_depth": float(np.max(z)),
-            "iae_s_e": float(np.sum(s_e[:-1] * np.diff(t)))}
+    cols = [np.asarray(traj[k], dtype=float).tolist()
+            for k in ("t", "z", "z_F", "x_e", "z_e", "nu_e", "U")]
+    t = cols[0]
+    if not t or not t[-1] >= t_ss:
+        raise ValueError(f"run ends at t = {t[-1] if t else math.nan:.3f} s, "
+                         f"before t_ss = {t_ss} s")
+    m = metrics_start(t_ss)
+    for tk, z, z_F, x_e, z_e, nu_e, U in zip(*cols):
+        m = metrics_update(m, tk, z, z_F, math.sqrt(x_e * x_e + z_e * z_e), nu_e, U - U_d,
+                           0.0, 0.0, False)
+    out = _metrics(m)
+    return {k: out[k] for k in ("s_e_max_ss", "nu_e_max_ss", "U_e_max_ss", "final_depth_error",
+                                "min_depth", "max_depth", "iae_s_e")}
 
 
 def state_wrench_evaluation(state_t: np.ndarray, state: np.ndarray, wrench_t: np.ndarray,

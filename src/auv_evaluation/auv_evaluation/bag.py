@@ -13,9 +13,10 @@ from pathlib import Path
 from typing import Callable, Mapping
 
 import numpy as np
-from auv_common.events import parse_wrench_wait
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
+
+from auv_common.events import parse_wrench_wait
 
 TOPIC_CLOCK = "/clock"
 TOPIC_STATE = "/auv/state"

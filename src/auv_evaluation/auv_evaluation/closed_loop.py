@@ -1,65 +1,184 @@
-"""In-process closed loop: plant, LOS guidance and dynamics controller from one config.
+"""The in-process closed loop: plant, LOS guidance and one law, in the lockstep order.
 
-The same cores the ROS nodes wrap, called in the lockstep order the DDS suite
-uses: state k -> guidance -> controller -> plant step to k+1.
+The same cores the ROS nodes wrap, called in the order the DDS suite uses: state k ->
+guidance -> controller -> plant step to k+1. :func:`closed_loop` is that loop, written
+once: ``auv-offline`` runs it with a trajectory log, ``auv-campaign`` once per trial with
+none (metrics are accumulated online). It runs compiled (auv_evaluation.compiled; the law's
+step is bound in per law) unless ``AUV_ENGINE=python`` asks for the interpreted source.
 """
 
 from __future__ import annotations
 
 import math
-import struct
-from typing import Mapping
+from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
-from auv_fsmc_controller.controller import ControlOutput, controller_from_config
-from auv_los_guidance.guidance import GuidanceOutput, guidance_from_config
-from auv_los_guidance.paths import path_end
-from auv_sim_node.plant import plant_from_config
 
+from auv_common.config import paper_config
+from auv_common.paths import PathParams, path_from_config
+from auv_evaluation.compiled import bind, compiled, engine_mode, is_cached
+from auv_evaluation.metrics import metrics_dict, metrics_start, metrics_update, metrics_values
+from auv_fsmc_controller.laws import LAW_NAMES, law_module
+from auv_fsmc_controller.nominal import ControlOutput
+from auv_los_guidance.guidance import (
+    GuidanceOutput,
+    GuidanceParams,
+    guidance_params_from_config,
+    guidance_start,
+    guidance_step,
+)
+from auv_sim_node.plant import PlantParams, initial_state, plant_params_from_config, plant_step
+
+# The trajectory table's columns, in the order log_row writes them.
 COLUMNS = ("t", "x", "z", "theta", "u", "w", "q", "s", "s_dot", "x_F", "z_F", "nu_F", "kappa",
            "x_e", "z_e", "nu_e", "nu_los", "U", "alpha", "alpha_dot", "u_d", "u_d_dot", "q_d",
            "q_d_dot", "tau_u", "tau_q", "kappa_u", "kappa_q", "sat_u", "sat_q")
 
+RAN, COMPLETE, DIVERGED = 0, 1, 2  # how a run ended: its duration, its mission, a NaN
+ENDINGS = {RAN: "ran", COMPLETE: "mission complete", DIVERGED: "diverged"}
 
-# A log row is the raw concatenation (t, state, GuidanceOutput, ControlOutput): packed
-# straight into the preallocated array as native doubles (bools as 0.0 / 1.0), which is
-# cheaper than numpy converting a tuple per step; COLUMNS are picked out by name at the end.
-_ROW_FIELDS = ("t", "x", "z", "theta", "u", "w", "q", *GuidanceOutput._fields,
-               *ControlOutput._fields)
-_ROW = struct.Struct(f"{len(_ROW_FIELDS)}d")
-_ALIASES = {"sat_u": "saturated_u", "sat_q": "saturated_q"}
-_COLUMN_INDEX = tuple(_ROW_FIELDS.index(_ALIASES.get(name, name)) for name in COLUMNS)
+
+def log_row(t: float, x: Sequence[float], g: GuidanceOutput, c: ControlOutput
+            ) -> tuple[float, ...]:
+    """One row of the trajectory table, in :data:`COLUMNS` order."""
+    return (t, x[0], x[1], x[2], x[3], x[4], x[5], g.s, g.s_dot, g.x_F, g.z_F, g.nu_F,
+            g.kappa, g.x_e, g.z_e, g.nu_e, g.nu_los, g.U, g.alpha, g.alpha_dot, g.u_d,
+            g.u_d_dot, g.q_d, g.q_d_dot, c.tau_u, c.tau_q, c.kappa_u, c.kappa_q,
+            1.0 if c.saturated_u else 0.0, 1.0 if c.saturated_q else 0.0)
+
+
+def law_step(p: Any, st: Any, t: float, x: Sequence[float], ref: GuidanceOutput) -> Any:
+    """The law's step (laws/<law>.py ``step``): :func:`engine` binds it per law."""
+    raise NotImplementedError("closed_loop runs with a law bound in: use engine(law)")
+
+
+def closed_loop(plant: PlantParams, path: PathParams, guide: GuidanceParams, law: Any,
+                law_state: Any, s0: float, x0: Sequence[float], n: int, U_d: float,
+                t_ss: float, log: np.ndarray) -> tuple[int, int, tuple[float, ...]]:
+    """Run up to ``n`` steps from state x0; return (last row k, ending, metrics values).
+
+    Rows 0..k are logged into ``log`` while it has rows (a (0, len(COLUMNS)) log keeps
+    none). A mission ends at the first step whose virtual target reached its end; a state
+    that is no longer finite ends the run at the last finite one.
+    """
+    g_state = guidance_start(s0)
+    m = metrics_start(t_ss)
+    x = x0
+    for k in range(n):
+        t = k * plant.dt
+        g_state, g = guidance_step(guide, path, g_state, t, x)
+        law_state, c = law_step(law, law_state, t, x, g)
+        m = metrics_update(m, t, x[1], g.z_F, math.sqrt(g.x_e * g.x_e + g.z_e * g.z_e),
+                           g.nu_e, g.U - U_d, c.tau_u, c.tau_q,
+                           c.saturated_u or c.saturated_q)
+        if k < log.shape[0]:
+            row = log_row(t, x, g, c)
+            for j in range(len(row)):
+                log[k, j] = row[j]
+        if k == n - 1:
+            break
+        if g.s >= path.s_end:
+            return k, COMPLETE, metrics_values(m)
+        x = plant_step(plant, t, x, c.tau_u, c.tau_q)
+        if not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])
+                and math.isfinite(x[3]) and math.isfinite(x[4]) and math.isfinite(x[5])):
+            return k, DIVERGED, metrics_values(m)
+    return n - 1, RAN, metrics_values(m)
+
+
+def engine(law: str, mode: str | None = None) -> Callable[..., tuple[int, int, tuple]]:
+    """:func:`closed_loop` with the law ``law`` bound in: compiled, or as Python
+    (``mode`` 'compiled' / 'python'; default from ``AUV_ENGINE``)."""
+    bound = {"law_step": law_module(law).step}
+    if (mode or engine_mode()) == "python":
+        return bind(closed_loop, bound)
+    return compiled(closed_loop, bound)
+
+
+class Setup(NamedTuple):
+    """Everything one run takes, built from a validated flat config."""
+
+    law: str
+    plant: PlantParams
+    path: PathParams
+    guide: GuidanceParams
+    law_params: Any
+    s0: float
+    x0: tuple[float, ...]
+    n: int  # steps: duration / dt + 1 rows
+    U_d: float
+    t_ss: float
+
+
+def setup(cfg: Mapping[str, object], law: str | None = None,
+          duration: float | None = None) -> Setup:
+    """The arguments of :func:`closed_loop` for a validated flat config (``law``,
+    ``duration`` override controller.law and scenario.duration)."""
+    name = law or str(cfg["controller.law"])
+    dt = float(cfg["sim.dt"])
+    T = float(cfg["scenario.duration"] if duration is None else duration)
+    return Setup(name, plant_params_from_config(cfg), path_from_config(cfg).params(),
+                 guidance_params_from_config(cfg, name),
+                 law_module(name).params_from_config(cfg), float(cfg["guidance.s0"]),
+                 initial_state(cfg), int(round(T / dt)) + 1, float(cfg["guidance.U_d"]),
+                 float(cfg["scenario.t_ss"]))
+
+
+def simulate(su: Setup, log: np.ndarray, mode: str | None = None
+             ) -> tuple[int, int, tuple[float, ...]]:
+    """Run a :class:`Setup` (see :func:`closed_loop`)."""
+    run = engine(su.law, mode)
+    return run(su.plant, su.path, su.guide, su.law_params,
+               law_module(su.law).start(su.law_params), su.s0, su.x0, su.n, su.U_d, su.t_ss,
+               log)
 
 
 def run_closed_loop(cfg: Mapping[str, object], law: str | None = None,
-                    duration: float | None = None) -> dict[str, np.ndarray]:
+                    duration: float | None = None, mode: str | None = None
+                    ) -> dict[str, np.ndarray]:
     """Simulate the scenario of a validated flat config; return the trajectory columns.
 
     A mission (a path with an end) stops at the first step whose virtual target has
     reached the end, as sim_node does.
     """
-    plant = plant_from_config(cfg)
-    guidance = guidance_from_config(cfg, law)
-    controller = controller_from_config(cfg, law)
-    dt = float(cfg["sim.dt"])
-    T = float(cfg["scenario.duration"] if duration is None else duration)
-    n = int(round(T / dt)) + 1
-    log = np.empty((n, len(_ROW_FIELDS)))
-    buf, row_size, pack_row = log.data, _ROW.size, _ROW.pack_into
-    guide, control, step, isfinite = guidance.update, controller.update, plant.step, math.isfinite
-    y = plant.state
-    s_end = path_end(guidance.path)
-    for k in range(n):
-        t = k * dt
-        g = guide(t, y)
-        c = control(t, y, g)
-        pack_row(buf, k * row_size, t, *y, *g, *c)
-        if k < n - 1:
-            if g.s >= s_end:  # mission complete at its last waypoint
-                log = log[:k + 1]
-                break
-            y = step(c.tau_u, c.tau_q)
-            if not all(map(isfinite, y)):
-                log = log[:k + 1]
-                break
-    return {name: log[:, i] for name, i in zip(COLUMNS, _COLUMN_INDEX)}
+    su = setup(cfg, law, duration)
+    log = np.empty((su.n, len(COLUMNS)))
+    k, _, _ = simulate(su, log, mode)
+    return {name: log[:k + 1, i] for i, name in enumerate(COLUMNS)}
+
+
+def run_metrics(cfg: Mapping[str, object], law: str | None = None,
+                duration: float | None = None, mode: str | None = None
+                ) -> tuple[dict[str, Any], float, str]:
+    """(metrics, time of the last row [s], ending) of one run, with no trajectory kept."""
+    su = setup(cfg, law, duration)
+    k, ending, values = simulate(su, np.empty((0, len(COLUMNS))), mode)
+    return metrics_dict(values, su.law, su.t_ss), k * su.plant.dt, ENDINGS[ending]
+
+
+def warm(laws: Sequence[str] = LAW_NAMES, report: Callable[[str], None] | None = None
+         ) -> list[str]:
+    """Compile the loop of each law that the disk cache does not hold yet (the paper's
+    scenario, 1 s: every argument type a run passes); the laws compiled."""
+    done = []
+    for law in laws:
+        if is_cached(closed_loop, {"law_step": law_module(law).step}):
+            continue
+        if report is not None:
+            report(law)
+        run_metrics(paper_config(), law, duration=1.0, mode="compiled")
+        run_closed_loop(paper_config(), law, duration=1.0, mode="compiled")
+        done.append(law)
+    return done
+
+
+if __name__ == "__main__":  # python -m auv_evaluation.closed_loop: what setup_venv.sh runs
+    import sys
+    import time
+
+    t0 = time.perf_counter()
+    done = warm(report=lambda law: print(f"setup: compiling the closed loop for law {law} "
+                                         "(once per change of its sources)", file=sys.stderr))
+    if done:
+        print(f"setup: compiled {len(done)} law(s) in {time.perf_counter() - t0:.0f} s",
+              file=sys.stderr)

@@ -23,9 +23,9 @@ from typing import Any, Mapping
 
 import numpy as np
 import yaml
-from auv_common.config import ConfigError, load_params_file
-from auv_los_guidance.paths import path_from_config
 
+from auv_common.config import ConfigError, load_params_file
+from auv_common.paths import path_from_config
 from auv_evaluation.against_path import side_by_side, state_wrench_evaluation
 from auv_evaluation.bag import (
     GUIDANCE_TOPICS,

@@ -8,11 +8,12 @@ import sys
 from pathlib import Path
 
 import yaml
-from auv_common.config import SCHEMA, ConfigError, default_config_path, load_params_file
-from auv_los_guidance.paths import path_from_config
 
-from auv_evaluation.closed_loop import run_closed_loop
-from auv_evaluation.metrics import compute_metrics, spec_failures
+from auv_common.config import SCHEMA, ConfigError, default_config_path, load_params_file
+from auv_common.exits import Exit
+from auv_common.paths import path_from_config
+from auv_evaluation.closed_loop import run_metrics
+from auv_evaluation.metrics import spec_failures
 
 
 def _parse_value(text: str) -> object:
@@ -25,51 +26,61 @@ def _parse_value(text: str) -> object:
     return yaml.safe_load(text)
 
 
-def main(argv: list[str] | None = None) -> int:
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="auv-offline", description=__doc__)
     ap.add_argument("--config", type=Path, default=None, help="ROS 2 params file")
     ap.add_argument("--law", choices=SCHEMA["controller.law"].choices, default=None)
     ap.add_argument("--compare", action="store_true", help="run smc, fsmc and robust")
     ap.add_argument("--duration", type=float, default=None, help="override scenario.duration [s]")
-    ap.add_argument("--path", choices=("tanh", "line", "sine", "waypoints"), default=None,
+    ap.add_argument("--path", choices=SCHEMA["path.type"].choices, default=None,
                     help="override path.type")
     ap.add_argument("--out", type=Path, default=None, help="write the JSON here too")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="override one dotted parameter (repeatable; VALUE: a number, else "
                          "parsed as YAML)")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def config_from_args(argv: list[str] | None) -> tuple[dict, argparse.Namespace]:
+    """The validated config an ``auv-offline`` command line runs, and its parsed arguments.
+
+    Raises ConfigError naming what is wrong and where it came from (--set, --duration, ...).
+    """
+    args = _parser().parse_args(argv)
     overrides, origins = {}, {}
     for item in args.set:
         name, sep, value = item.partition("=")
         if not sep or not name:
-            print(f"auv-offline: --set expects NAME=VALUE, got {item!r}", file=sys.stderr)
-            return 2
+            raise ConfigError(f"--set expects NAME=VALUE, got {item!r}")
         try:
             overrides[name.strip()] = _parse_value(value)
             origins[name.strip()] = f"--set {name.strip()}"
         except yaml.YAMLError as exc:
-            print(f"auv-offline: --set {item!r}: not a YAML value ({exc})", file=sys.stderr)
-            return 2
+            raise ConfigError(f"--set {item!r}: not a YAML value ({exc})") from None
     if args.duration is not None:
         overrides["scenario.duration"] = args.duration
         origins["scenario.duration"] = "--duration"
     if args.path is not None:
         overrides["path.type"] = args.path
         origins["path.type"] = "--path"
+    cfg = load_params_file(args.config or default_config_path(), overrides, origins)
+    if cfg["scenario.t_ss"] >= cfg["scenario.duration"]:
+        raise ConfigError(f"parameter 'scenario.t_ss' = {cfg['scenario.t_ss']} must be below "
+                          f"'scenario.duration' = {cfg['scenario.duration']} for the metrics")
+    path_from_config(cfg)  # a waypoint list that cannot be joined stops here, named
+    return cfg, args
+
+
+def main(argv: list[str] | None = None) -> int:
     try:
-        cfg = load_params_file(args.config or default_config_path(), overrides, origins)
-        if cfg["scenario.t_ss"] >= cfg["scenario.duration"]:
-            raise ConfigError(f"parameter 'scenario.t_ss' = {cfg['scenario.t_ss']} must be below "
-                              f"'scenario.duration' = {cfg['scenario.duration']} for the metrics")
-        path_from_config(cfg)  # a waypoint list that cannot be joined stops here, named
+        cfg, args = config_from_args(argv)
     except ConfigError as exc:
         print(f"auv-offline: {exc}", file=sys.stderr)
-        return 2
+        return Exit.BAD_CONFIG
     laws = ["smc", "fsmc", "robust"] if args.compare else [args.law or str(cfg["controller.law"])]
     results = []
     for law in laws:
-        traj = run_closed_loop(cfg, law)
-        m = compute_metrics(traj, law, float(cfg["scenario.t_ss"]), float(cfg["guidance.U_d"]))
+        m, _, _ = run_metrics(cfg, law)  # online: the metrics of the trajectory, not kept
         m["spec_failures"] = spec_failures(m)
         results.append(m)
     out = results if args.compare else results[0]
@@ -78,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text + "\n")
-    return 0
+    return Exit.OK
 
 
 if __name__ == "__main__":

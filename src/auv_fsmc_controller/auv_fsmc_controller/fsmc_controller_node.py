@@ -1,4 +1,5 @@
-"""fsmc_controller_node: dynamics law (24) over DDS, law smc | fsmc | smc_bl.
+"""fsmc_controller_node: dynamics law (24) over DDS, law ``controller.law`` (smc, fsmc,
+smc_bl, robust: auv_fsmc_controller.laws).
 
 Waits for /auv/state and the guidance messages (/guidance/los, /guidance/reference,
 /guidance/feedforward) of one stamp, then publishes /cmd/wrench with that stamp and
@@ -9,14 +10,12 @@ warning and zero wrenches at 20 Hz until states come again.
 
 from __future__ import annotations
 
-import math
 import time
 
-from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from rclpy.clock import Clock, ClockType
-from std_msgs.msg import String
 
-from auv_common import events, ros_io
+from auv_common import ros_io
+from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_fsmc_controller.controller import controller_from_config
 
 PARAMS = ("controller", "fuzzy", "nominal", "guidance.gamma", "sim.mode")
@@ -32,13 +31,11 @@ class FsmcControllerNode(SuiteNode):
                                                 ros_io.QOS_PUBLISH)
         self.pub_gains = self.create_publisher(ros_io.Vector3Stamped, ros_io.TOPIC_GAINS,
                                                ros_io.QOS_PUBLISH)
-        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_PUBLISH)
         self.pending: dict[int, dict[str, object]] = {}
         self.last_t_ns = -1
         self.last_wrench: ros_io.WrenchStamped | None = None
         self.wrench_out = ros_io.wrench_msg(0, 0.0, 0.0)  # filled in place each step
         self.gains_out = ros_io.gains_msg(0, 0.0, 0.0, False, False)
-        self.rejected = 0
         for topic in PARTS:
             self.create_subscription(ros_io.SUITE_TOPICS[topic], topic,
                                      lambda msg, topic=topic: self.on_part(topic, msg),
@@ -50,13 +47,10 @@ class FsmcControllerNode(SuiteNode):
             self.create_timer(0.05, self.on_watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"law {self.controller.law}")
 
-    def event(self, text: str) -> None:
-        self.rejected += 1
-        self.pub_events.publish(String(data=events.line("fsmc_controller_node", text)))
-        self.get_logger().warning(text, throttle_duration_sec=1.0)
-
     def publish_zero(self, t_ns: int) -> None:
-        self.pub_wrench.publish(ros_io.wrench_msg(t_ns, 0.0, 0.0))
+        """A zero wrench stamped t_ns, remembered as the answer to that stamp."""
+        self.last_wrench = ros_io.fill_wrench(self.wrench_out, t_ns, 0.0, 0.0)
+        self.pub_wrench.publish(self.last_wrench)
 
     def on_part(self, topic: str, msg) -> None:
         t_ns = ros_io.stamp_ns(msg.header.stamp)
@@ -78,16 +72,15 @@ class FsmcControllerNode(SuiteNode):
 
     def compute(self, t_ns: int, parts: dict[str, object]) -> None:
         state = ros_io.state_from_msg(parts[ros_io.TOPIC_STATE])
-        ref = ros_io.ControllerReference(math.atan2(state[4], state[3]),
-                                         parts[ros_io.TOPIC_LOS], parts[ros_io.TOPIC_REFERENCE],
+        ref = ros_io.ControllerReference(parts[ros_io.TOPIC_LOS], parts[ros_io.TOPIC_REFERENCE],
                                          parts[ros_io.TOPIC_FEEDFORWARD])
         if not (ros_io.all_finite(state) and ros_io.all_finite(ref.values())):
-            self.event(f"non-finite input at t_ns={t_ns}: zero wrench")
+            self.reject(f"non-finite input at t_ns={t_ns}: zero wrench")
             self.publish_zero(t_ns)
             return
         c = self.controller.update(t_ns * 1e-9, state, ref)
         if not ros_io.all_finite((c.tau_u, c.tau_q)):
-            self.event(f"non-finite wrench computed at t_ns={t_ns}: zero wrench")
+            self.reject(f"non-finite wrench computed at t_ns={t_ns}: zero wrench")
             self.publish_zero(t_ns)
             return
         self.last_wrench = ros_io.fill_wrench(self.wrench_out, t_ns, c.tau_u, c.tau_q)
@@ -101,7 +94,7 @@ class FsmcControllerNode(SuiteNode):
             return
         if not self.stale:
             self.stale = True
-            self.event(f"no state for {self.state_timeout} s: zero wrench")
+            self.reject(f"no state for {self.state_timeout} s: zero wrench")
         self.publish_zero(max(self.last_t_ns, 0))
 
 

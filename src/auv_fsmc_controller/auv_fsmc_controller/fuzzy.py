@@ -3,13 +3,15 @@
 Five Gaussian input sets NB, NM, ZO, PM, PB centred at -1, -0.5, 0, 0.5, 1 on the
 normalised input, singleton outputs -1, -0.5, 0, 0.5, 1 (Table 1), rules
 Ri: IF input is Xi THEN output is Xi, centre-of-area defuzzification
-(the weighted average of the singletons).
+(the weighted average of the singletons). ROS-free, plain floats.
 """
 
 from __future__ import annotations
 
 import math
-from math import exp
+from typing import NamedTuple
+
+from auv_common.numerics import clip
 
 CENTRES = (-1.0, -0.5, 0.0, 0.5, 1.0)  # NB, NM, ZO, PM, PB
 SINGLETONS = (-1.0, -0.5, 0.0, 0.5, 1.0)  # Table 1
@@ -24,47 +26,37 @@ def gaussian(x: float, centre: float, width: float) -> float:
 
 def infer(x: float, width: float) -> float:
     """Crisp output in [-1, 1] for a normalised input x (clipped to the universe [-1, 1])."""
-    # clip as max(-1, min(1, x)) does (NaN gives 1), without the two builtin calls
-    x = x if x < 1.0 else 1.0
-    x = x if x > -1.0 else -1.0
+    x = clip(x, -1.0, 1.0)
     num = den = 0.0
     for c, y in RULES:
-        d = (x - c) / width  # gaussian(x, c, width), inlined
-        mu = exp(-0.5 * d * d)
+        mu = gaussian(x, c, width)
         num += mu * y
         den += mu
     return num / den
 
 
-class FuzzyGain:
-    """One sliding gain kappa of eq. (29): kappa = kappa0 + integral of Delta kappa dt.
+class FuzzyTuning(NamedTuple):
+    """The tuner of one gain: its bounds, input normalisation, rate and set width."""
 
-    The input is the discrete sliding condition e[k-1] (e[k] - e[k-1]) / h, i.e.
-    e * e_dot evaluated for the control that was actually applied over the last
-    step: negative while the error is reached or chatters around zero (gain
-    decreases), positive while it grows (gain increases). kappa stays in
-    [kappa_min, kappa_max].
+    kappa_min: float
+    kappa_max: float
+    input_scale: float  # units of e * e_dot mapped to 1
+    rate: float  # kappa units per second at full output
+    width: float  # Gaussian width on the normalised input
+
+
+def fuzzy_gain(f: FuzzyTuning, h: float, kappa: float, delta: float, e_prev: float,
+               e: float) -> tuple[float, float]:
+    """Eq. (29), one step: (kappa, Delta kappa) after h [s] given the new error e.
+
+    The input is the discrete sliding condition e[k-1] (e[k] - e[k-1]) / h, i.e. e * e_dot
+    evaluated for the control that was actually applied over the last step: negative while
+    the error is reached or chatters around zero (the gain decreases), positive while it
+    grows (the gain increases). kappa = kappa0 + integral of Delta kappa dt (explicit Euler)
+    stays in [kappa_min, kappa_max]. With h = 0 nothing changes.
     """
-
-    def __init__(self, kappa0: float, kappa_min: float, kappa_max: float,
-                 input_scale: float, rate: float, width: float) -> None:
-        self.kappa = kappa0
-        self.kappa_min = kappa_min
-        self.kappa_max = kappa_max
-        self.input_scale = input_scale  # units of e * e_dot mapped to 1
-        self.rate = rate  # kappa units per second at full output
-        self.width = width  # Gaussian width on the normalised input
-        self._e_prev: float | None = None
-        self.delta = 0.0  # last Delta kappa
-
-    def update(self, h: float, e: float) -> float:
-        """Advance the gain over a step of h [s] given the new error e; return kappa."""
-        e_prev = self._e_prev
-        if e_prev is not None and h > 0.0:
-            x = e_prev * (e - e_prev) / h
-            self.delta = delta = self.rate * infer(x / self.input_scale, self.width)
-            kappa = self.kappa + h * delta  # eq. (29), explicit Euler
-            kappa = kappa if kappa > self.kappa_min else self.kappa_min  # max(kappa_min, .)
-            self.kappa = kappa if kappa < self.kappa_max else self.kappa_max  # min(kappa_max, .)
-        self._e_prev = e
-        return self.kappa
+    if not h > 0.0:
+        return kappa, delta
+    x = e_prev * (e - e_prev) / h
+    delta = f.rate * infer(x / f.input_scale, f.width)
+    return clip(kappa + h * delta, f.kappa_min, f.kappa_max), delta

@@ -11,8 +11,9 @@ import threading
 from typing import Iterable, Mapping
 
 import foxglove
-from auv_common.config import ConfigError
 from rosbags.typesys import Stores, get_typestore
+
+from auv_common.config import ConfigError
 
 SCHEMA_ENCODING = "ros2msg"
 MESSAGE_ENCODING = "cdr"

@@ -20,11 +20,11 @@ from __future__ import annotations
 import time
 
 import foxglove
-from auv_bag_tools.recorder import ros_type_name
-from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from rclpy.clock import Clock, ClockType
 
+from auv_bag_tools.recorder import ros_type_name
 from auv_common import ros_io
+from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_live.bridge import (
     MESSAGE_ENCODING,
     Demand,
@@ -33,6 +33,7 @@ from auv_live.bridge import (
     select_topics,
     start_server,
 )
+from auv_live.params import SCHEMA_WITH_LIVE
 from auv_live.readers import PolledReaders, on_wall_time, take
 
 PARAMS = ("live",)
@@ -43,7 +44,7 @@ class LiveBridge(SuiteNode):
     def __init__(self) -> None:
         super().__init__("live_bridge")
         on_wall_time(self)  # its clock is the frames' log time, never /clock
-        cfg = declare_and_validate(self, PARAMS)
+        cfg = declare_and_validate(self, PARAMS, SCHEMA_WITH_LIVE)
         topics = select_topics(cfg["live.topics"], ros_io.SUITE_TOPICS, ros_io.SCENE_TOPICS)
         self.types = {t: ros_io.SUITE_TOPICS[t] for t in topics}
         schemas = ros2msg_schemas({t: ros_type_name(m) for t, m in self.types.items()})

@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 from typing import Mapping, NamedTuple, Sequence
 
-from auv_los_guidance.guidance import wrap_angle
-from auv_los_guidance.paths import Path, path_from_config
+from auv_common.numerics import wrap_angle
+from auv_common.paths import Path, frenet_errors, path_from_config
 
 
 class Scene(NamedTuple):
@@ -52,13 +52,13 @@ def scene_of(path: Path, state: Sequence[float], s: float, x_F: float, z_F: floa
     path tangent at P_F, i.e. P_F + (x_e + Delta_z) t with x_e from eq. (9).
     """
     x, z, theta, u, w, _ = state
-    nu_F = path.point(s).nu_F
-    c, sn = math.cos(nu_F), math.sin(nu_F)  # tangent t = (cos nu_F, -sin nu_F) in (x, z)
+    p = path.point(s)._replace(x_F=x_F, z_F=z_F)  # the tangent at s, the target as sent
+    x_e, _ = frenet_errors(p, x, z)  # eq. (9)
+    ahead = x_e + delta_z
     dx, dz = x - x_F, z - z_F
-    ahead = dx * c - dz * sn + delta_z  # eq. (9): x_e, plus the look-ahead
-    return Scene(x, z, theta, x_F, z_F, x_F + ahead * c, z_F - ahead * sn,
-                 math.hypot(dx, dz), wrap_angle(theta - math.atan2(w, u) - nu_F),
-                 math.hypot(u, w) - U_d)
+    return Scene(x, z, theta, x_F, z_F, x_F + ahead * p.c_F, z_F - ahead * p.s_F,
+                 math.sqrt(dx * dx + dz * dz), wrap_angle(theta - math.atan2(w, u) - p.nu_F),
+                 math.sqrt(u * u + w * w) - U_d)
 
 
 class SceneSampler:

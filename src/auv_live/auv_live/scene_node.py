@@ -13,11 +13,12 @@ needs (one per period).
 
 from __future__ import annotations
 
-from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from rclpy.clock import Clock, ClockType
 from rclpy.serialization import deserialize_message
 
 from auv_common import ros_io
+from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from auv_live.params import SCHEMA_WITH_LIVE
 from auv_live.readers import PolledReaders, by_stamp, on_wall_time, take_all
 from auv_live.scene import path_from_run, sampler_from_config
 
@@ -30,7 +31,7 @@ class SceneNode(SuiteNode):
     def __init__(self) -> None:
         super().__init__("scene_node")
         on_wall_time(self)  # sim time comes in the stamps; its timer is wall time
-        cfg = declare_and_validate(self, PARAMS)
+        cfg = declare_and_validate(self, PARAMS, SCHEMA_WITH_LIVE)
         self.sampler = sampler_from_config(cfg)
         pubs = {topic: self.create_publisher(msg_type, topic, ros_io.qos_for(topic, "publish"))
                 for topic, msg_type in ros_io.SCENE_TOPICS.items()}

@@ -9,12 +9,10 @@ non-finite state or output holds the last good output; an older stamp is dropped
 
 from __future__ import annotations
 
+from auv_common import ros_io
+from auv_common.paths import nearest_s, path_end
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
-from std_msgs.msg import String
-
-from auv_common import events, ros_io
 from auv_los_guidance.guidance import guidance_from_config
-from auv_los_guidance.paths import nearest_s, path_end
 
 PARAMS = ("path", "guidance", "controller.law")  # controller.law: command_filter auto
 
@@ -31,18 +29,11 @@ class LosGuidanceNode(SuiteNode):
                      for topic in (ros_io.TOPIC_LOS, ros_io.TOPIC_REFERENCE,
                                    ros_io.TOPIC_FEEDFORWARD, ros_io.TOPIC_FRENET_ERROR,
                                    ros_io.TOPIC_VIRTUAL_TARGET)}
-        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_PUBLISH)
         self.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, self.on_state,
                                  ros_io.QOS_RELIABLE)
         self.out = ros_io.new_guidance_msgs()  # filled in place each step
         self.last_t_ns: int | None = None
         self.last_good = None  # last finite GuidanceOutput
-        self.rejected = 0
-
-    def event(self, text: str) -> None:
-        self.rejected += 1
-        self.pub_events.publish(String(data=events.line("los_guidance_node", text)))
-        self.get_logger().warning(text, throttle_duration_sec=1.0)
 
     def publish(self, t_ns: int, g) -> None:
         for topic, msg in ros_io.fill_guidance(self.out, t_ns, g).items():
@@ -62,7 +53,7 @@ class LosGuidanceNode(SuiteNode):
             if t_ns == self.last_t_ns and self.last_good is not None:
                 self.publish(t_ns, self.last_good)  # re-published state: same answer
             else:
-                self.event(f"state stamp {t_ns} ns older than {self.last_t_ns} ns: dropped")
+                self.reject(f"state stamp {t_ns} ns older than {self.last_t_ns} ns: dropped")
             return
         state = ros_io.state_from_msg(msg)
         g = None
@@ -71,10 +62,10 @@ class LosGuidanceNode(SuiteNode):
                 self.resume(t_ns, state)
             g = self.guidance.update(t_ns * 1e-9, state)
             if not ros_io.all_finite(g):
-                self.event(f"non-finite guidance output at t_ns={t_ns}: holding last output")
+                self.reject(f"non-finite guidance output at t_ns={t_ns}: holding last output")
                 g = None
         else:
-            self.event(f"non-finite state at t_ns={t_ns}: holding last output")
+            self.reject(f"non-finite state at t_ns={t_ns}: holding last output")
         if g is None:  # rejected: answer with the held output, keep the stamp order as it was
             if self.last_good is not None:
                 self.publish(t_ns, self.last_good)

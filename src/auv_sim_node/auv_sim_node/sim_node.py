@@ -14,13 +14,14 @@ from __future__ import annotations
 import math
 import time
 
-from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
-from auv_los_guidance.paths import path_end, path_from_config
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from std_msgs.msg import String
 
 from auv_common import events, ros_io
+from auv_common.exits import Exit
+from auv_common.paths import path_end, path_from_config
+from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_sim_node.plant import plant_from_config
 
 PARAMS = ("scenario", "sim", "plant", "disturbance", "initial", "path",
@@ -31,7 +32,7 @@ STATUS_ACK_WAIT = 0.3  # s wall at most, for the acknowledgement of the last mes
 
 class SimNode(SuiteNode):
     def __init__(self) -> None:
-        super().__init__("sim_node")
+        super().__init__(events.SIM)  # the name its /suite/events lines are parsed by
         cfg = declare_and_validate(self, PARAMS)
         self.plant = plant_from_config(cfg)
         path = path_from_config(cfg)  # a bad waypoint list stops the node here (exit 2)
@@ -55,18 +56,15 @@ class SimNode(SuiteNode):
         self.pub_state = self.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE,
                                                ros_io.QOS_PUBLISH)
         self.pub_status = self.create_publisher(String, ros_io.TOPIC_STATUS, ros_io.QOS_LATCHED)
-        self.pub_events = self.create_publisher(String, ros_io.TOPIC_EVENTS, ros_io.QOS_PUBLISH)
         self.create_subscription(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, self.on_wrench,
                                  ros_io.QOS_RELIABLE)
         if self.mission:
             self.create_subscription(ros_io.PointStamped, ros_io.TOPIC_VIRTUAL_TARGET,
                                      self.on_target, ros_io.QOS_RELIABLE)
-        self.k = 0
         self.started = False
         self.started_wall = 0.0  # time.monotonic() of the first state
         self.matched_at: float | None = None
         self.tau = (0.0, 0.0)  # held wrench (realtime), N and N m
-        self.rejected = 0
         self.wait_since = time.monotonic()
         self.warned = False
         self.sent_t_ns, self.step_since = -1, time.monotonic()  # the step's first publish
@@ -97,11 +95,9 @@ class SimNode(SuiteNode):
     def status(self, text: str) -> None:
         self.pub_status.publish(String(data=text))
 
-    def event(self, text: str) -> None:
-        self.pub_events.publish(String(data=events.line(events.SIM, text)))
-
     def t_ns(self) -> int:
-        return self.k * self.dt_ns
+        """Stamp of the plant's current state (its step counter k times dt)."""
+        return self.plant.k * self.dt_ns
 
     def publish_state(self) -> None:
         t_ns = self.t_ns()
@@ -126,21 +122,20 @@ class SimNode(SuiteNode):
     def advance(self, tau_u: float, tau_q: float) -> None:
         """Integrate one period; end the run at the duration or on an envelope breach."""
         self.plant.step(tau_u, tau_q)
-        self.k += 1
         breach = self.envelope_breach()
         if breach is not None:
             self.get_logger().error(f"run aborted at t = {self.t_ns() * 1e-9:.2f} s: {breach}")
             self.status(f"envelope: {breach}")
             self.publish_state()
-            self.finish(3)
-        elif self.k >= self.n_steps:
+            self.finish(Exit.ENVELOPE)
+        elif self.plant.k >= self.n_steps:
             self.publish_state()
             t, wall = self.t_ns() * 1e-9, time.monotonic() - self.started_wall
             self.get_logger().info(f"scenario done at t = {t:.2f} s in {wall:.2f} s wall "
                                    f"({t / wall:.2f}x real time; "
                                    f"{self.rejected} wrenches rejected)")
             self.status(ros_io.STATUS_DONE)
-            self.finish(0)
+            self.finish(Exit.OK)
 
     def complete(self, s: float) -> None:
         """The virtual target reached the end of the mission: end the run (exit 0)."""
@@ -150,7 +145,7 @@ class SimNode(SuiteNode):
                 f"(s = {s:.3f} of {self.s_end:.3f}; vehicle at x = {x:.2f} m, z = {z:.2f} m)")
         self.get_logger().info(f"{text}, {wall:.2f} s wall; {self.rejected} wrenches rejected")
         self.status(f"{ros_io.STATUS_DONE}: {text}")
-        self.finish(0)
+        self.finish(Exit.OK)
 
     def try_advance(self) -> None:
         """Lockstep mission: step once the wrench and the virtual target of step k are in."""
@@ -196,7 +191,7 @@ class SimNode(SuiteNode):
                 self.get_logger().error(f"run aborted: {text}")
                 self.event(text)
                 self.status(f"aborted: {text}")
-                self.finish(4)
+                self.finish(Exit.WRENCH_TIMEOUT)
                 return
             if not self.warned:
                 self.get_logger().warning(
@@ -211,9 +206,8 @@ class SimNode(SuiteNode):
             return
         tau = ros_io.wrench_from_msg(msg)
         if not ros_io.all_finite(tau):
-            self.rejected += 1
-            self.event(f"non-finite wrench at t_ns={ros_io.stamp_ns(msg.header.stamp)}: "
-                       "held at zero")
+            self.reject(f"non-finite wrench at t_ns={ros_io.stamp_ns(msg.header.stamp)}: "
+                        "held at zero")
             tau = (0.0, 0.0)
         if self.mode == "realtime":
             self.tau = tau
@@ -224,7 +218,7 @@ class SimNode(SuiteNode):
             waited = time.monotonic() - self.step_since
             self.get_logger().info(f"wrench received again after {waited:.2f} s; resuming")
             # the sim's own account of the stall: a recorder's receipt times can be late
-            self.event(events.wrench_wait(self.t_ns(), waited))
+            self.pub_events.publish(String(data=events.wrench_wait(self.t_ns(), waited)))
             self.warned = False
         if self.mission:
             self.pending = tau

@@ -1,20 +1,28 @@
-"""Parameterised depth paths P_P(s) in the x–z plane (z down).
+"""Parameterised depth paths P_P(s) in the x–z plane (z down), used by the sim and the guidance.
 
-Each path returns a :class:`PathPoint` holding position, tangent (elevation)
-angle ``nu_F = atan2(-z'_F, x'_F)``, curvature ``kappa = d nu_F / d(arc length)``
-and ``|r'| = sqrt(x'_F^2 + z'_F^2)``. With z down, kappa is the *negative* of
-the expression printed under eq. (10); this sign makes ``nu_F_dot = kappa U_F``
-hold as eq. (10) requires.
+Each path gives a :class:`PathPoint`: position, tangent (elevation) angle
+``nu_F = atan2(-z'_F, x'_F)`` with its cosine and sine, curvature
+``kappa = d nu_F / d(arc length)`` and ``|r'| = sqrt(x'_F^2 + z'_F^2)``. With z down, kappa
+is the *negative* of the expression printed under eq. (10); this sign makes
+``nu_F_dot = kappa U_F`` hold as eq. (10) requires (docs/paper_notes.md).
+
+One point function per path kind (:func:`tanh_point`, :func:`line_point`, :func:`sine_point`,
+:func:`waypoint_point`), plain floats: the path classes call them, and so does
+:func:`path_point` on a :class:`PathParams`, the form the compiled closed loop takes.
+A new path kind is a point function, a branch in :func:`path_point`, a class, an entry in
+:data:`PATH_TYPES` and its ``path.<type>.*`` parameters in auv_common.config.
 """
 
 from __future__ import annotations
 
-import bisect
 import math
 from dataclasses import dataclass, field
 from typing import Mapping, NamedTuple, Protocol, Sequence
 
+import numpy as np
+
 from auv_common.config import ConfigError
+from auv_common.numerics import sinc, wrap_angle
 
 
 class PathPoint(NamedTuple):
@@ -23,71 +31,52 @@ class PathPoint(NamedTuple):
     nu_F: float  # rad, tangent elevation angle
     kappa: float  # 1/m, d nu_F / d(arc length)
     r_norm: float  # |dP/ds|, m per unit of s
+    c_F: float  # cos nu_F
+    s_F: float  # sin nu_F
 
 
 class Path(Protocol):
     def point(self, s: float) -> PathPoint: ...
 
 
+def frenet_errors(p: PathPoint, x: float, z: float) -> tuple[float, float]:
+    """Eq. (9): (x_e, z_e) of the point (x, z) in the Serret–Frenet frame at the path point p
+    (x_e along the tangent, z_e along the normal, down when the path is level)."""
+    dx, dz = x - p.x_F, z - p.z_F
+    return dx * p.c_F - dz * p.s_F, dx * p.s_F + dz * p.c_F
+
+
 def _point(x_F: float, z_F: float, dx: float, dz: float, ddx: float, ddz: float) -> PathPoint:
-    """Tangent angle and signed curvature from first and second derivatives in s."""
+    """Tangent angle, its cosine and sine, and signed curvature from derivatives in s."""
     r2 = dx * dx + dz * dz
     r_norm = math.sqrt(r2)
     kappa = -(dx * ddz - ddx * dz) / (r2 * r_norm)
-    return PathPoint(x_F, z_F, math.atan2(-dz, dx), kappa, r_norm)
+    return PathPoint(x_F, z_F, math.atan2(-dz, dx), kappa, r_norm, dx / r_norm, -dz / r_norm)
 
 
-@dataclass(frozen=True)
-class TanhDepthPath:
+def tanh_point(z0: float, a: float, s_c: float, width: float, s: float) -> PathPoint:
     """Eq. (30): x_F = s, z_F = z0 [1 + a tanh((s - s_c) / width)]."""
-
-    z0: float = 10.0  # m
-    a: float = 0.25
-    s_c: float = 75.0  # m
-    width: float = 15.0  # m
-
-    def point(self, s: float) -> PathPoint:
-        z0, a, width = self.z0, self.a, self.width
-        th = math.tanh((s - self.s_c) / width)
-        sech2 = 1.0 - th * th
-        dz = z0 * a * sech2 / width
-        ddz = -2.0 * z0 * a * sech2 * th / (width * width)
-        return _point(s, z0 * (1.0 + a * th), 1.0, dz, 0.0, ddz)
+    th = math.tanh((s - s_c) / width)
+    sech2 = 1.0 - th * th
+    dz = z0 * a * sech2 / width
+    ddz = -2.0 * z0 * a * sech2 * th / (width * width)
+    return _point(s, z0 * (1.0 + a * th), 1.0, dz, 0.0, ddz)
 
 
-@dataclass(frozen=True)
-class LinePath:
+def line_point(x0: float, z0: float, gamma: float, s: float) -> PathPoint:
     """Straight line from (x0, z0) at elevation angle gamma (positive rising): |r'| = 1."""
-
-    x0: float = 0.0  # m
-    z0: float = 10.0  # m
-    gamma: float = 0.0  # rad
-
-    def point(self, s: float) -> PathPoint:
-        cg, sg = math.cos(self.gamma), math.sin(self.gamma)
-        return _point(self.x0 + s * cg, self.z0 - s * sg, cg, -sg, 0.0, 0.0)
+    cg, sg = math.cos(gamma), math.sin(gamma)
+    return _point(x0 + s * cg, z0 - s * sg, cg, -sg, 0.0, 0.0)
 
 
-@dataclass(frozen=True)
-class SineDepthPath:
+def sine_point(z0: float, amplitude: float, wavelength: float, phase: float,
+               s: float) -> PathPoint:
     """x_F = s, z_F = z0 + A sin(2 pi s / wavelength + phase)."""
-
-    z0: float = 10.0  # m
-    amplitude: float = 2.0  # m
-    wavelength: float = 60.0  # m
-    phase: float = 0.0  # rad
-
-    def point(self, s: float) -> PathPoint:
-        k = 2.0 * math.pi / self.wavelength
-        arg = k * s + self.phase
-        dz = self.amplitude * k * math.cos(arg)
-        ddz = -self.amplitude * k * k * math.sin(arg)
-        return _point(s, self.z0 + self.amplitude * math.sin(arg), 1.0, dz, 0.0, ddz)
-
-
-def sinc(a: float) -> float:
-    """sin(a) / a, with its series near 0."""
-    return 1.0 - a * a / 6.0 if abs(a) < 1e-4 else math.sin(a) / a
+    k = 2.0 * math.pi / wavelength
+    arg = k * s + phase
+    dz = amplitude * k * math.cos(arg)
+    ddz = -amplitude * k * k * math.sin(arg)
+    return _point(s, z0 + amplitude * math.sin(arg), 1.0, dz, 0.0, ddz)
 
 
 class Segment(NamedTuple):
@@ -100,22 +89,40 @@ class Segment(NamedTuple):
     kappa: float  # 1/m, 0 on legs, +-1/R on arcs
 
 
-def segment_point(seg: Segment, s: float) -> PathPoint:
+def segment_point(s0: float, x0: float, z0: float, nu0: float, kappa: float,
+                  s: float) -> PathPoint:
     """Point at arc length s of a constant-curvature segment (extends it beyond its ends).
 
     nu(s) = nu0 + kappa sigma with sigma = s - s0; integrating (cos nu, -sin nu) gives
     x = x0 + sigma cos(nu0 + kappa sigma / 2) sinc(kappa sigma / 2), z likewise with -sin:
     exact on arcs, and the line itself at kappa = 0.
     """
-    sigma = s - seg.s0
-    half = 0.5 * seg.kappa * sigma
-    mid, f = seg.nu0 + half, sigma * sinc(half)
-    return PathPoint(seg.x0 + f * math.cos(mid), seg.z0 - f * math.sin(mid),
-                     seg.nu0 + 2.0 * half, seg.kappa, 1.0)
+    sigma = s - s0
+    half = 0.5 * kappa * sigma
+    mid, f = nu0 + half, sigma * sinc(half)
+    nu = nu0 + 2.0 * half
+    return PathPoint(x0 + f * math.cos(mid), z0 - f * math.sin(mid), nu, kappa, 1.0,
+                     math.cos(nu), math.sin(nu))
 
 
-def _wrap(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
+def segment_index(table: np.ndarray, s: float) -> int:
+    """The segment of a waypoint table holding s: the last start <= s, clamped to the
+    first and last segment (the table's last row only marks the end)."""
+    lo, hi = 0, table.shape[0] - 2
+    while lo < hi:  # binary search for the last row with table[row, 0] <= s
+        mid = (lo + hi + 1) // 2
+        if table[mid, 0] <= s:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
+
+
+def waypoint_point(table: np.ndarray, s: float) -> PathPoint:
+    """Point at s of a waypoint path given as its segment table (rows s0, x0, z0, nu0, kappa)."""
+    i = segment_index(table, s)
+    return segment_point(float(table[i, 0]), float(table[i, 1]), float(table[i, 2]),
+                         float(table[i, 3]), float(table[i, 4]), s)
 
 
 def waypoint_segments(xs: Sequence[float], zs: Sequence[float], radius: float
@@ -127,7 +134,8 @@ def waypoint_segments(xs: Sequence[float], zs: Sequence[float], radius: float
     Raises ConfigError naming the parameter and the waypoint when the list cannot be
     joined so: fewer than 2 points, unequal lengths, coinciding neighbours, an arc that
     does not fit its shorter leg (turn too sharp for the radius), or two arcs that
-    overlap on one leg (leg shorter than its arcs).
+    overlap on one leg (leg shorter than its arcs). The last segment only marks the end
+    (its s0 is the path's length).
     """
     px, pz, pr = "path.waypoints.x", "path.waypoints.z", "path.waypoints.radius"
     n = len(xs)
@@ -147,7 +155,7 @@ def waypoint_segments(xs: Sequence[float], zs: Sequence[float], radius: float
                               f"({xs[i]:g}, {zs[i]:g}) m")
         legs.append(length)
         nus.append(math.atan2(-dz, dx))
-    phis = [0.0] + [_wrap(nus[i] - nus[i - 1]) for i in range(1, n - 1)] + [0.0]
+    phis = [0.0] + [wrap_angle(nus[i] - nus[i - 1]) for i in range(1, n - 1)] + [0.0]
     tans = [radius * math.tan(0.5 * abs(p)) if abs(p) < math.pi else math.inf for p in phis]
     for i in range(1, n - 1):
         shorter = min(legs[i - 1], legs[i])
@@ -175,6 +183,88 @@ def waypoint_segments(xs: Sequence[float], zs: Sequence[float], radius: float
     return tuple(segs) + (Segment(s, xs[-1], zs[-1], nus[-1], 0.0),)
 
 
+# ------------------------------------------------------------------ the compiled form
+
+TANH, LINE, SINE, WAYPOINTS = 0, 1, 2, 3  # PathParams.kind
+_NO_TABLE = np.zeros((2, 5))
+
+
+class PathParams(NamedTuple):
+    """Any path as the closed loop takes it: its kind, up to four numbers, a segment table."""
+
+    kind: int  # TANH, LINE, SINE or WAYPOINTS
+    a: float  # the kind's parameters in its point function's order (unused: 0)
+    b: float
+    c: float
+    d: float
+    table: np.ndarray  # waypoints: (segments + 1, 5) rows s0, x0, z0, nu0, kappa
+    s_end: float  # s at which a mission is complete (inf: the path has no end)
+
+
+def path_point(p: PathParams, s: float) -> PathPoint:
+    """The point at s of the path ``p`` (the kind's own point function)."""
+    if p.kind == TANH:
+        return tanh_point(p.a, p.b, p.c, p.d, s)
+    if p.kind == LINE:
+        return line_point(p.a, p.b, p.c, s)
+    if p.kind == SINE:
+        return sine_point(p.a, p.b, p.c, p.d, s)
+    return waypoint_point(p.table, s)
+
+
+# ------------------------------------------------------------------ the path classes
+
+
+@dataclass(frozen=True)
+class TanhDepthPath:
+    """Eq. (30): x_F = s, z_F = z0 [1 + a tanh((s - s_c) / width)]."""
+
+    z0: float = 10.0  # m
+    a: float = 0.25
+    s_c: float = 75.0  # m
+    width: float = 15.0  # m
+
+    def point(self, s: float) -> PathPoint:
+        return tanh_point(self.z0, self.a, self.s_c, self.width, s)
+
+    def params(self) -> PathParams:
+        return PathParams(TANH, float(self.z0), float(self.a), float(self.s_c),
+                          float(self.width), _NO_TABLE, math.inf)
+
+
+@dataclass(frozen=True)
+class LinePath:
+    """Straight line from (x0, z0) at elevation angle gamma (positive rising): |r'| = 1."""
+
+    x0: float = 0.0  # m
+    z0: float = 10.0  # m
+    gamma: float = 0.0  # rad
+
+    def point(self, s: float) -> PathPoint:
+        return line_point(self.x0, self.z0, self.gamma, s)
+
+    def params(self) -> PathParams:
+        return PathParams(LINE, float(self.x0), float(self.z0), float(self.gamma), 0.0,
+                          _NO_TABLE, math.inf)
+
+
+@dataclass(frozen=True)
+class SineDepthPath:
+    """x_F = s, z_F = z0 + A sin(2 pi s / wavelength + phase)."""
+
+    z0: float = 10.0  # m
+    amplitude: float = 2.0  # m
+    wavelength: float = 60.0  # m
+    phase: float = 0.0  # rad
+
+    def point(self, s: float) -> PathPoint:
+        return sine_point(self.z0, self.amplitude, self.wavelength, self.phase, s)
+
+    def params(self) -> PathParams:
+        return PathParams(SINE, float(self.z0), float(self.amplitude), float(self.wavelength),
+                          float(self.phase), _NO_TABLE, math.inf)
+
+
 @dataclass(frozen=True)
 class WaypointPath:
     """Waypoints (x, z) joined by straight legs and arcs of ``radius``: s = arc length.
@@ -188,23 +278,27 @@ class WaypointPath:
     z: tuple[float, ...]  # m, depth
     radius: float  # m, arc radius at every interior waypoint
     segments: tuple[Segment, ...] = field(init=False, repr=False, compare=False)
-    starts: tuple[float, ...] = field(init=False, repr=False, compare=False)
+    table: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "x", tuple(float(v) for v in self.x))
         object.__setattr__(self, "z", tuple(float(v) for v in self.z))
         segs = waypoint_segments(self.x, self.z, float(self.radius))
         object.__setattr__(self, "segments", segs)
-        object.__setattr__(self, "starts", tuple(seg.s0 for seg in segs))
+        table = np.array(segs, dtype=float)
+        table.flags.writeable = False
+        object.__setattr__(self, "table", table)
 
     @property
     def length(self) -> float:
         """Arc length from the first to the last waypoint [m]."""
-        return self.starts[-1]
+        return self.segments[-1].s0
 
     def point(self, s: float) -> PathPoint:
-        i = bisect.bisect_right(self.starts, s) - 1
-        return segment_point(self.segments[min(max(i, 0), len(self.segments) - 2)], s)
+        return waypoint_point(self.table, s)
+
+    def params(self) -> PathParams:
+        return PathParams(WAYPOINTS, 0.0, 0.0, 0.0, 0.0, self.table, self.length)
 
 
 def path_end(path: Path) -> float:
@@ -253,11 +347,8 @@ def local_nearest_s(path: Path, x: float, z: float, s_guess: float, reach: float
     s = min(max(s_guess, lo), hi)
     for _ in range(30):
         p = path.point(s)
-        c, sn = math.cos(p.nu_F), math.sin(p.nu_F)
-        ex, ez = x - p.x_F, z - p.z_F
-        along = ex * c - ez * sn  # (p - P) . t, eq. (9)'s x_e
-        normal = -ex * sn - ez * c  # (p - P) . dt/dnu
-        curv = 1.0 - p.kappa * normal
+        along, z_e = frenet_errors(p, x, z)  # (p - P) . t and (p - P) . -dt/dnu
+        curv = 1.0 + p.kappa * z_e
         step = along / (p.r_norm * (curv if curv > 0.1 else 1.0))
         s_new = min(max(s + step, lo), hi)
         if abs(s_new - s) <= tol * max(1.0, abs(s)):

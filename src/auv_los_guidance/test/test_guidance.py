@@ -1,4 +1,5 @@
-"""LOS guidance: SPEC §4 numerics, differentiator, eq. (9) errors and the V1 decrease (15)."""
+"""LOS guidance: the numerics where the paper is silent, differentiator, command filter,
+eq. (9) errors and the V1 decrease (15)."""
 
 from __future__ import annotations
 
@@ -7,18 +8,20 @@ import math
 
 import numpy as np
 import pytest
-from auv_los_guidance.guidance import (
-    CriticallyDampedDifferentiator,
-    GuidanceGains,
-    LosGuidance,
-    guidance_from_config,
-    sin_difference_quotient,
-    wrap_angle,
-)
-from auv_los_guidance.paths import LinePath, TanhDepthPath
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.linalg import expm
+
+from auv_common.config import paper_config
+from auv_common.paths import LinePath, TanhDepthPath
+from auv_los_guidance.guidance import (
+    LosGuidance,
+    command_filter,
+    differentiate,
+    guidance_from_config,
+    guidance_params,
+    sin_difference_quotient,
+)
 
 # ---------------------------------------------------------------- sin difference quotient
 
@@ -79,51 +82,6 @@ def test_sdq_property(a, b):
         assert v == pytest.approx((math.sin(a) - math.sin(b)) / (a - b), rel=1e-10, abs=1e-12)
 
 
-# ---------------------------------------------------------------- wrap_angle
-
-
-@pytest.mark.parametrize("a, expected", [
-    (0.0, 0.0),
-    (math.pi, math.pi),
-    (-math.pi, math.pi),
-    (3 * math.pi, math.pi),
-    (-3 * math.pi, math.pi),
-    (2 * math.pi, 0.0),
-    (1.5 * math.pi, -0.5 * math.pi),
-    (-1.5 * math.pi, 0.5 * math.pi),
-    (0.1, 0.1),
-    (-0.1, -0.1),
-    (7.0, 7.0 - 2 * math.pi),
-])
-def test_wrap_angle_values(a, expected):
-    assert wrap_angle(a) == pytest.approx(expected, abs=1e-12)
-
-
-def test_wrap_angle_pi_endpoint_exact():
-    assert wrap_angle(math.pi) == math.pi
-    assert wrap_angle(-math.pi) == math.pi
-    assert -math.pi < wrap_angle(-math.pi + 1e-15) < -math.pi + 1e-14
-
-
-@pytest.mark.parametrize("a", [1e3, -1e3, 1e6 + 0.5, -123456.789, 1e9])
-def test_wrap_angle_large_values(a):
-    r = wrap_angle(a)
-    assert -math.pi < r <= math.pi
-    k = round((a - r) / (2 * math.pi))
-    assert a - r == pytest.approx(2 * math.pi * k, abs=abs(a) * 1e-15 + 1e-12)
-
-
-@settings(max_examples=1000, deadline=None)
-@given(a=st.floats(-1e7, 1e7, allow_nan=False))
-def test_wrap_angle_property(a):
-    r = wrap_angle(a)
-    assert -math.pi < r <= math.pi
-    # same angle: difference is a multiple of 2 pi (to the rounding of a + pi)
-    assert math.remainder(a - r, 2 * math.pi) == pytest.approx(0.0, abs=4e-16 * abs(a) + 1e-14)
-    # idempotent
-    assert wrap_angle(r) == pytest.approx(r, abs=1e-15)
-
-
 # ---------------------------------------------------------------- differentiator
 
 
@@ -142,16 +100,35 @@ def _discrete_freq_response(omega: float, h: float, w: float) -> complex:
     return complex(X[1])
 
 
-def test_differentiator_first_sample_initialises():
-    d = CriticallyDampedDifferentiator(20.0)
-    assert d.update(0.01, 3.5) == (3.5, 0.0)
-    assert d.update(0.0, 9.0) == (3.5, 0.0)  # h = 0: no propagation
+class Differentiator:
+    """The guidance's use of :func:`differentiate`: the first sample initialises (r, 0)."""
+
+    def __init__(self, omega: float) -> None:
+        self.omega, self.y, self.y_dot = omega, None, 0.0
+
+    def update(self, h: float, r: float) -> tuple[float, float]:
+        if self.y is None:
+            self.y = r
+        else:
+            self.y, self.y_dot = differentiate(self.omega, h, self.y, self.y_dot, r)
+        return self.y, self.y_dot
+
+
+def test_differentiator_holds_for_no_time_step():
+    assert differentiate(20.0, 0.0, 3.5, 0.2, 9.0) == (3.5, 0.2)  # h = 0: no propagation
+
+
+def test_guidance_first_sample_initialises_its_differentiators():
+    g = LosGuidance(LinePath(0.0, 10.0, 0.0), GAINS, s0=5.0)
+    out = g.update(0.0, (7.0, 12.0, 0.1, 2.0, 0.3, 0.0))
+    assert out.alpha_dot == 0.0 and out.q_d_dot == 0.0
+    assert (g.state.alpha_y, g.state.q_y) == (out.alpha, out.q_d)
 
 
 @pytest.mark.parametrize("w", [0.2, 0.5, 1.0])
 def test_differentiator_on_a_sine(w):
     omega, h = 20.0, 0.01
-    d = CriticallyDampedDifferentiator(omega)
+    d = Differentiator(omega)
     G = _discrete_freq_response(omega, h, w)
     lag = 2.0 / omega - 0.5 * h  # group delay of omega^2/(s+omega)^2, held sample leads h/2
     worst_exact = worst_lagged = worst_raw = 0.0
@@ -179,7 +156,7 @@ def test_differentiator_on_a_ramp():
     """
     c = 0.7
     for omega, h in ((20.0, 0.01), (20.0, 0.001), (5.0, 0.01)):
-        d = CriticallyDampedDifferentiator(omega)
+        d = Differentiator(omega)
         n = int(round(40.0 / omega / h))  # transient (1 + omega t) exp(-omega t) ~ 1e-16
         for k in range(n):
             _, yd = d.update(h, 1.0 + c * k * h)
@@ -195,7 +172,12 @@ def test_differentiator_on_a_ramp():
 
 # ---------------------------------------------------------------- guidance errors, eq. (9)
 
-GAINS = GuidanceGains(k1=1.0, k2=6.0, delta_z=15.0, gamma=0.15, U_d=2.0, diff_omega=20.0)
+GAINS = guidance_params(k1=1.0, k2=6.0, delta_z=15.0, gamma=0.15, U_d=2.0, diff_omega=20.0)
+
+
+@pytest.fixture()
+def paper_cfg() -> dict:
+    return paper_config()
 
 
 def test_errors_eq9_horizontal_line_hand_computed():
@@ -251,9 +233,15 @@ def test_virtual_target_advances_by_eq17():
 def test_guidance_from_config(paper_cfg):
     g = guidance_from_config(paper_cfg)
     assert g.s == paper_cfg["guidance.s0"]
-    assert g.g == GuidanceGains(paper_cfg["guidance.k1"], paper_cfg["guidance.k2"],
-                                paper_cfg["guidance.delta_z"], paper_cfg["guidance.gamma"],
-                                paper_cfg["guidance.U_d"], paper_cfg["guidance.diff_omega"])
+    assert g.g == guidance_params(paper_cfg["guidance.k1"], paper_cfg["guidance.k2"],
+                                  paper_cfg["guidance.delta_z"], paper_cfg["guidance.gamma"],
+                                  paper_cfg["guidance.U_d"], paper_cfg["guidance.diff_omega"],
+                                  False, paper_cfg["guidance.cf_omega"],
+                                  paper_cfg["guidance.cf_q_max"],
+                                  paper_cfg["guidance.cf_rate_max"])
+    assert guidance_from_config(paper_cfg, "robust").g.command_filter  # auto: on for robust
+    paper_cfg["guidance.command_filter"] = "on"
+    assert guidance_from_config(paper_cfg, "smc").g.command_filter
     assert g.path == TanhDepthPath(10.0, 0.25, 75.0, 15.0)
 
 
@@ -340,7 +328,7 @@ def test_v1_decreases_with_losguidance_q_d(s, x_e, z_e, nu_e, U, alpha, k1, k2, 
     wrong curvature sign the FD of V1 would not match eq. (15).
     """
     path = TanhDepthPath(10.0, 0.25, 75.0, 15.0)
-    gains = GuidanceGains(k1=k1, k2=k2, delta_z=dz, gamma=gamma, U_d=2.0, diff_omega=20.0)
+    gains = guidance_params(k1=k1, k2=k2, delta_z=dz, gamma=gamma, U_d=2.0, diff_omega=20.0)
 
     def out(X):
         x, z, theta, s_ = X
@@ -386,3 +374,27 @@ def test_v1_fd_check_detects_a_wrong_law():
     analytic = _v1_dot_analytic(1.0, 3.0, sigma, U, k1, k2, dz, gamma)
     assert abs(fd - analytic) > 0.1 * abs(analytic)
 
+
+
+# ---------------------------------------------------------------- command filter
+
+
+def test_command_filter_compensation_is_bounded_and_decays():
+    """A raw command 10x the magnitude limit for 30 s, then inside: xi bounded, then -> 0."""
+    k2, q_max, h = 6.0, 0.3, 0.01
+    q_c, q_c_dot, xi, q_prev = q_max, 0.0, 0.0, 3.0  # the first sample: q_c = S_M(q_d)
+    xis, qcs = [], []
+    for k in range(1, 4000):
+        q_d = 3.0 if k < 3000 else 0.1
+        q_c, q_c_dot, xi = command_filter(40.0, q_max, 1.0, k2, h, q_c, q_c_dot, xi, q_prev, q_d)
+        q_prev = q_d
+        assert abs(q_c) <= q_max + 1e-12 and abs(q_c_dot) <= 1.0 + 1e-12
+        xis.append(xi)
+        qcs.append(q_c)
+    xis = np.array(xis)
+    assert np.max(np.abs(xis)) <= 3.3 / k2  # |xi| <= max|q_c - q_d| / k2
+    assert abs(xis[-1]) < 1e-3 and abs(qcs[-1] - 0.1) < 1e-6  # recovered in 10 s
+
+
+def test_command_filter_holds_for_no_time_step():
+    assert command_filter(40.0, 0.3, 1.0, 6.0, 0.0, 0.2, 0.1, 0.05, 0.3, 9.0) == (0.2, 0.1, 0.05)

@@ -7,9 +7,17 @@ import math
 import numpy as np
 import pytest
 import skfuzzy
-from auv_fsmc_controller.fuzzy import CENTRES, SINGLETONS, FuzzyGain, gaussian, infer
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+from auv_fsmc_controller.fuzzy import (
+    CENTRES,
+    SINGLETONS,
+    FuzzyTuning,
+    fuzzy_gain,
+    gaussian,
+    infer,
+)
 
 SK_CENTRES = (-1.0, -0.5, 0.0, 0.5, 1.0)  # NB NM ZO PM PB, written out independently
 SK_SINGLETONS = (-1.0, -0.5, 0.0, 0.5, 1.0)  # Table 1
@@ -95,7 +103,21 @@ def test_infer_property(x, width):
         assert math.copysign(1.0, y) == math.copysign(1.0, x)
 
 
-# ---------------------------------------------------------------- FuzzyGain, eq. (29)
+# ---------------------------------------------------------------- fuzzy_gain, eq. (29)
+
+
+class FuzzyGain:
+    """One gain as fsmc carries it: the first error only initialises e[k-1]."""
+
+    def __init__(self, kappa0, lo, hi, input_scale, rate, width):
+        self.f = FuzzyTuning(lo, hi, input_scale, rate, width)
+        self.kappa, self.delta, self.e_prev = kappa0, 0.0, None
+
+    def update(self, h, e):
+        if self.e_prev is not None:
+            self.kappa, self.delta = fuzzy_gain(self.f, h, self.kappa, self.delta, self.e_prev, e)
+        self.e_prev = e
+        return self.kappa
 
 
 def _gain(kappa0=0.5, lo=0.1, hi=2.0):

@@ -6,7 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from auv_los_guidance.paths import (
+
+from auv_common.config import paper_config
+from auv_common.paths import (
     LinePath,
     PathPoint,
     SineDepthPath,
@@ -14,6 +16,12 @@ from auv_los_guidance.paths import (
     make_path,
     path_from_config,
 )
+
+
+@pytest.fixture()
+def paper_cfg() -> dict:
+    return paper_config()
+
 
 PATHS = [
     TanhDepthPath(),  # eq. (30), the paper's scenario

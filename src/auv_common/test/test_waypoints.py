@@ -7,8 +7,10 @@ import math
 
 import numpy as np
 import pytest
-from auv_common.config import ConfigError, load_params_file
-from auv_los_guidance.paths import (
+from scipy.integrate import solve_ivp
+
+from auv_common.config import ConfigError, default_config_path, load_params_file, paper_config
+from auv_common.paths import (
     WaypointPath,
     local_nearest_s,
     make_path,
@@ -17,7 +19,12 @@ from auv_los_guidance.paths import (
     path_from_config,
     track_nearest_s,
 )
-from scipy.integrate import solve_ivp
+
+
+@pytest.fixture()
+def paper_cfg() -> dict:
+    return paper_config()
+
 
 # survey-like profile: a dive, a hold, a steep climb, a shallow leg, a surfacing (both turn
 # directions, unequal legs, a steep 45 deg leg)
@@ -139,7 +146,8 @@ def test_bad_waypoint_lists_name_parameter_and_waypoint(x, z, radius, match):
         WaypointPath(x, z, radius)
 
 
-def test_config_arrays_validated_with_waypoint_index(config_path):
+def test_config_arrays_validated_with_waypoint_index():
+    config_path = default_config_path()
     with pytest.raises(ConfigError, match=r"'path\.waypoints\.z' waypoint 2 = nan: must be "
                                           r"finite"):
         load_params_file(config_path, {"path.waypoints.z": [10.0, 11.0, math.nan, 12.0]})

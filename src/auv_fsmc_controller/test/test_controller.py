@@ -1,35 +1,49 @@
-"""Dynamics controller, eq. (24): hand evaluation, laws, sgn(0), boundary layer, saturation."""
+"""Dynamics controller, eq. (24): hand evaluation, the laws, sgn(0), boundary layer,
+saturation, the disturbance observer."""
 
 from __future__ import annotations
 
 import math
 from typing import NamedTuple
 
+import numpy as np
 import pytest
-from auv_common.config import section
+
+from auv_common.config import paper_config, section
 from auv_common.vehicle import Coefficients
-from auv_fsmc_controller.controller import (
-    ControllerGains,
-    DynamicsController,
-    FuzzyTuning,
-    controller_from_config,
-    sat,
-    sgn,
-)
-from auv_fsmc_controller.fuzzy import infer
+from auv_fsmc_controller.controller import DynamicsController, controller_from_config
+from auv_fsmc_controller.fuzzy import FuzzyTuning, infer
+from auv_fsmc_controller.laws import fsmc, law_module, robust, smc, smc_bl
+from auv_fsmc_controller.nominal import Limits
+from auv_fsmc_controller.observer import observer_start, observer_step
 
 NOMINAL = Coefficients(m11=892.8, m22=1706.4, m33=3654.9, d11=22.95, d22=138.0, d33=340.0,
                        du2=3.0, du3=2.0, dw2=920.1, dw3=750.0, dq2=40.0, dq3=30.0,
                        B=10690.9, l_cb=0.00455)
-GAINS = ControllerGains(k3=10.0, k4=4.0, kappa_u=0.5, kappa_q=0.3, gamma=0.15,
-                        tau_u_max=math.inf, tau_q_max=math.inf,
-                        boundary_layer_u=0.01, boundary_layer_q=0.005)
-FUZZY = FuzzyTuning(kappa_u_min=0.0, kappa_u_max=2.0, kappa_q_min=0.0, kappa_q_max=2.0,
-                    input_scale_u=0.01, input_scale_q=0.01, rate_u=0.5, rate_q=0.5, width=0.25)
+GAINS = dict(k3=10.0, k4=4.0, kappa_u=0.5, kappa_q=0.3, gamma=0.15, tau_u_max=math.inf,
+             tau_q_max=math.inf, boundary_layer_u=0.01, boundary_layer_q=0.005)
+FUZZY_U = FuzzyTuning(kappa_min=0.0, kappa_max=2.0, input_scale=0.01, rate=0.5, width=0.25)
+FUZZY_Q = FUZZY_U
+
+
+def make(law: str, **changes: float) -> DynamicsController:
+    """The law ``law`` on NOMINAL with GAINS (``changes`` applied)."""
+    g = dict(GAINS, **changes)
+    lim = Limits(g["tau_u_max"], g["tau_q_max"])
+    common = (NOMINAL, lim, g["k3"], g["k4"], g["kappa_u"], g["kappa_q"], g["gamma"])
+    params = {"smc": lambda: smc.Params(*common),
+              "smc_bl": lambda: smc_bl.Params(*common, g["boundary_layer_u"],
+                                              g["boundary_layer_q"]),
+              "fsmc": lambda: fsmc.Params(*common, FUZZY_U, FUZZY_Q)}[law]()
+    return DynamicsController(law, params)
+
+
+@pytest.fixture()
+def paper_cfg() -> dict:
+    return paper_config()
 
 
 class Ref(NamedTuple):
-    alpha: float = 0.05
     alpha_dot: float = 0.02
     u_d: float = 1.9975
     u_d_dot: float = -0.002
@@ -41,26 +55,16 @@ class Ref(NamedTuple):
 STATE = (10.0, 11.0, 0.08, 1.8, 0.1, 0.02)  # x, z, theta, u, w, q
 
 
-def test_sgn():
-    assert sgn(0.0) == 0
-    assert sgn(-0.0) == 0
-    assert sgn(3.2) == 1 and sgn(1e-300) == 1
-    assert sgn(-3.2) == -1 and sgn(-1e-300) == -1
-
-
-def test_sat():
-    assert (sat(-5.0), sat(-0.3), sat(0.0), sat(0.7), sat(2.0)) == (-1.0, -0.3, 0.0, 0.7, 1.0)
-
-
 def test_eq24_hand_evaluation():
     """tau_u, tau_q of eq. (24) written out with numbers for one state and reference."""
-    c = DynamicsController(NOMINAL, GAINS, "smc")
+    c = make("smc")
     out = c.update(0.0, STATE, Ref())
     theta, u, w, q = 0.08, 1.8, 0.1, 0.02
     u_e = 1.8 - 1.9975  # < 0: sgn = -1
     q_e = 0.02 - 0.01  # > 0: sgn = +1
+    tan_alpha = math.tan(math.atan2(w, u))
     tau_u = (1706.4 * w * q + (22.95 + 3.0 * abs(u) + 2.0 * u * u) * u
-             + 892.8 * (-0.002 - (10.0 + 0.02 * math.tan(0.05)) * u_e - 0.5 * -1.0))
+             + 892.8 * (-0.002 - (10.0 + 0.02 * tan_alpha) * u_e - 0.5 * -1.0))
     tau_q = (-(1706.4 - 892.8) * u * w + 10690.9 * 0.00455 * math.sin(theta)
              + (340.0 + 40.0 * abs(q) + 30.0 * q * q) * q
              + 3654.9 * (0.003 - 4.0 * q_e - 0.004 / 0.15 - 0.3 * 1.0))
@@ -74,32 +78,30 @@ def test_eq24_hand_evaluation():
 
 def test_eq24_gamma_one_is_the_papers_law():
     """With gamma = 1 the feedback term is exactly the paper's -(nu_e - nu_LOS)."""
-    g1 = ControllerGains(**{**GAINS.__dict__, "gamma": 1.0})
-    a = DynamicsController(NOMINAL, g1, "smc").update(0.0, STATE, Ref(sigma=0.004))
-    b = DynamicsController(NOMINAL, g1, "smc").update(0.0, STATE, Ref(sigma=0.0))
+    a = make("smc", gamma=1.0).update(0.0, STATE, Ref(sigma=0.004))
+    b = make("smc", gamma=1.0).update(0.0, STATE, Ref(sigma=0.0))
     assert a.tau_q - b.tau_q == pytest.approx(-3654.9 * 0.004, rel=1e-9)
 
 
 def test_sgn_zero_in_the_law():
     """u_e = 0 and q_e = 0 exactly: the switching terms vanish (sgn(0) = 0)."""
     ref = Ref(u_d=STATE[3], q_d=STATE[5])
-    smc = DynamicsController(NOMINAL, GAINS, "smc").update(0.0, STATE, ref)
-    no_switch = ControllerGains(**{**GAINS.__dict__, "kappa_u": 1e-300, "kappa_q": 1e-300})
-    base = DynamicsController(NOMINAL, no_switch, "smc").update(0.0, STATE, ref)
-    assert smc.tau_u == base.tau_u and smc.tau_q == base.tau_q
+    with_switch = make("smc").update(0.0, STATE, ref)
+    base = make("smc", kappa_u=1e-300, kappa_q=1e-300).update(0.0, STATE, ref)
+    assert with_switch.tau_u == base.tau_u and with_switch.tau_q == base.tau_q
 
 
 def test_unknown_law_raises_naming_parameter():
     with pytest.raises(ValueError, match="controller.law") as err:
-        DynamicsController(NOMINAL, GAINS, "pid")
+        law_module("pid")
     assert "pid" in str(err.value)
-    with pytest.raises(ValueError, match="controller.law"):
-        DynamicsController(NOMINAL, GAINS, "fsmc", fuzzy=None)
+    with pytest.raises(TypeError, match="fsmc.*smc.Params|Params"):
+        DynamicsController("fsmc", make("smc").p)  # another law's parameters
 
 
 def _tau_at_errors(law, u_e, q_e):
     ref = Ref(u_d=STATE[3] - u_e, q_d=STATE[5] - q_e)
-    return DynamicsController(NOMINAL, GAINS, law, FUZZY).update(0.0, STATE, ref)
+    return make(law).update(0.0, STATE, ref)
 
 
 def test_smc_bl_continuous_smc_discontinuous_across_zero():
@@ -127,29 +129,28 @@ def test_smc_bl_equals_smc_outside_layer():
 
 
 def test_saturation_flags_and_limits():
-    lim = ControllerGains(**{**GAINS.__dict__, "tau_u_max": 100.0, "tau_q_max": 50.0})
-    c = DynamicsController(NOMINAL, lim, "smc")
+    lim = dict(tau_u_max=100.0, tau_q_max=50.0)
+    c = make("smc", **lim)
     # u_e = u - u_d << 0 -> tau_u >> 0; q_e = q - q_d >> 0 -> tau_q << 0
     hi = c.update(0.0, STATE, Ref(u_d=20.0, q_d=-5.0))
     assert hi.tau_u == 100.0 and hi.saturated_u
     assert hi.tau_q == -50.0 and hi.saturated_q
-    lo = DynamicsController(NOMINAL, lim, "smc").update(0.0, STATE, Ref(u_d=-20.0, q_d=5.0))
+    lo = make("smc", **lim).update(0.0, STATE, Ref(u_d=-20.0, q_d=5.0))
     assert lo.tau_u == -100.0 and lo.saturated_u
     assert lo.tau_q == 50.0 and lo.saturated_q
     # the unclipped law would be far beyond the limits (so the clip did the work)
-    free = DynamicsController(NOMINAL, GAINS, "smc").update(0.0, STATE, Ref(u_d=20.0, q_d=-5.0))
+    free = make("smc").update(0.0, STATE, Ref(u_d=20.0, q_d=-5.0))
     assert free.tau_u > 1e4 and free.tau_q < -1e4
     assert not free.saturated_u and not free.saturated_q  # infinite limits never clip
     # inside the limits: no flag, value untouched
-    big = ControllerGains(**{**GAINS.__dict__, "tau_u_max": 1e5, "tau_q_max": 1e5})
-    ok = DynamicsController(NOMINAL, big, "smc").update(0.0, STATE, Ref())
-    ref = DynamicsController(NOMINAL, GAINS, "smc").update(0.0, STATE, Ref())
+    ok = make("smc", tau_u_max=1e5, tau_q_max=1e5).update(0.0, STATE, Ref())
+    ref = make("smc").update(0.0, STATE, Ref())
     assert not ok.saturated_u and not ok.saturated_q
     assert (ok.tau_u, ok.tau_q) == (ref.tau_u, ref.tau_q)
 
 
 def test_fsmc_tunes_kappa_by_eq29():
-    c = DynamicsController(NOMINAL, GAINS, "fsmc", FUZZY)
+    c = make("fsmc")
     h = 0.01
     first = c.update(0.0, STATE, Ref(u_d=STATE[3] - 0.02, q_d=STATE[5] - 0.01))
     assert (first.kappa_u, first.kappa_q) == (0.5, 0.3)  # first step: kappa0
@@ -162,15 +163,14 @@ def test_fsmc_tunes_kappa_by_eq29():
     assert second.kappa_u == pytest.approx(0.5 + h * d_u)
     assert second.kappa_q == pytest.approx(0.3 + h * d_q)
     # and the new gain is the one used in the law at this step
-    smc_ref = DynamicsController(NOMINAL, ControllerGains(
-        **{**GAINS.__dict__, "kappa_u": second.kappa_u, "kappa_q": second.kappa_q}), "smc")
+    smc_ref = make("smc", kappa_u=second.kappa_u, kappa_q=second.kappa_q)
     same = smc_ref.update(0.0, STATE, Ref(u_d=STATE[3] + 0.02, q_d=STATE[5] + 0.01))
     assert same.tau_u == pytest.approx(second.tau_u, rel=1e-14)
     assert same.tau_q == pytest.approx(second.tau_q, rel=1e-14)
 
 
 def test_smc_kappa_fixed():
-    c = DynamicsController(NOMINAL, GAINS, "smc", FUZZY)
+    c = make("smc")
     for k in range(5):
         out = c.update(0.01 * k, STATE, Ref(u_d=STATE[3] + 0.01 * (-1) ** k))
         assert (out.kappa_u, out.kappa_q) == (0.5, 0.3)
@@ -179,9 +179,37 @@ def test_smc_kappa_fixed():
 def test_controller_from_config(paper_cfg):
     c = controller_from_config(paper_cfg)
     assert c.law == paper_cfg["controller.law"]
-    assert c.n == Coefficients.from_mapping(section(paper_cfg, "nominal"))
-    assert c.n.m11 == 892.8 and c.n.l_cb == 0.00455 and c.n.d33 == 340.0
-    assert c.g.gamma == paper_cfg["guidance.gamma"]
+    assert c.p.n == Coefficients.from_mapping(section(paper_cfg, "nominal"))
+    assert c.p.n.m11 == 892.8 and c.p.n.l_cb == 0.00455 and c.p.n.d33 == 340.0
+    assert c.p.gamma == paper_cfg["guidance.gamma"]
     assert controller_from_config(paper_cfg, "smc").law == "smc"
     paper_cfg["controller.law"] = "smc_bl"
     assert controller_from_config(paper_cfg).law == "smc_bl"
+    rob = controller_from_config(paper_cfg, "robust")
+    assert isinstance(rob.p, robust.Params) and rob.p.sigma_gain == paper_cfg[
+        "controller.sigma_gain"]
+
+
+# ---------------------------------------------------------------- disturbance observer
+
+
+def test_disturbance_observer_does_not_wind_up_under_saturation():
+    """m v' = sat(tau) + d: 30 s of a demand 10x the limit, then recovery at the limit's pace."""
+    m, d, limit, h, L = 4000.0, -800.0, 1000.0, 0.01, 5.0
+    v, est, vs = 0.0, [], []
+    p, d_hat, applied = observer_start(L, m, v), 0.0, 0.0
+    for k in range(6000):
+        if k:
+            p, d_hat = observer_step(L, m, h, p, d_hat, applied, v)
+        demand = 10_000.0 if k < 3000 else -d_hat - 4.0 * m * v  # saturated, then tracking
+        tau = max(-limit, min(limit, demand))
+        applied = tau  # tau + F(x), F = 0 here
+        v += h * (tau + d) / m
+        est.append(d_hat)
+        vs.append(v)
+    est = np.array(est)
+    assert np.all(np.abs(est) <= abs(d) * 1.01)  # never beyond the true disturbance
+    assert abs(est[2999] - d) < 1.0  # it estimates d while saturated: nothing wound up
+    # v = 1.5 at the end of the saturation; the limit allows |v'| <= 0.45: back within 5 s
+    assert vs[2999] == pytest.approx(1.5, rel=1e-6)
+    assert np.max(np.abs(vs[3500:])) < 0.01 and abs(est[-1] - d) < 1.0

@@ -7,14 +7,27 @@ from pathlib import Path
 
 import pytest
 import yaml
+
 from auv_common.config import (
     SCHEMA,
     ConfigError,
+    default_config_path,
     load_params_file,
+    paper_config,
     read_params_file,
     section,
     validate,
 )
+
+
+@pytest.fixture()
+def paper_cfg() -> dict:
+    return paper_config()
+
+
+@pytest.fixture()
+def config_path():
+    return default_config_path()
 
 
 def test_paper_config_loads_and_validates(paper_cfg, config_path):
@@ -226,33 +239,8 @@ def test_schema_holds_no_scenario_numbers_only_ranges():
             assert spec.lo <= spec.hi
 
 
-@pytest.mark.parametrize(("argv", "origin", "name"), [
-    (["--set", "guidance.k9=1"], "--set guidance.k9", "unknown parameter 'guidance.k9'"),
-    (["--set", "guidance.k1=-1"], "--set guidance.k1", "parameter 'guidance.k1' = -1"),
-    (["--duration", "-3"], "--duration", "parameter 'scenario.duration' = -3.0"),
-])
-def test_offline_error_names_where_the_bad_value_came_from(argv, origin, name, capsys):
-    """A value given on the command line is blamed on the command line, not on the file."""
-    from auv_evaluation.offline import main
-
-    assert main(argv) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.startswith(f"auv-offline: {origin}: {name}"), err
-    assert "config file" not in err
-
-
 def test_file_error_still_names_the_file(tmp_path, config_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text(config_path.read_text().replace("k1:", "k1: -1.0 #", 1))
     with pytest.raises(ConfigError, match=rf"config file '{bad}': parameter 'guidance.k1'"):
         load_params_file(bad, {"guidance.k2": 1.0}, "--set")
-
-
-def test_campaign_override_error_names_the_campaign_file(tmp_path):
-    from auv_campaign.sampling import CampaignError, load_campaign
-
-    camp = tmp_path / "c.yaml"
-    camp.write_text("name: c\noverrides: {guidance.k9: 1.0}\nparameters: {}\n")
-    with pytest.raises((ConfigError, CampaignError),
-                       match=rf"campaign file '{camp}': overrides: unknown parameter"):
-        load_campaign(camp)

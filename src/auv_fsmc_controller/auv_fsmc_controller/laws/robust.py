@@ -1,0 +1,77 @@
+"""Law ``robust``: eq. (24) with the switching term replaced by disturbance observers fed
+with the applied (saturated) wrench, and lambda sigma in place of sigma / gamma; with the
+guidance's command filter (not in the paper; docs/robust_law.md)."""
+
+from __future__ import annotations
+
+from typing import Mapping, NamedTuple, Sequence
+
+from auv_common.config import section
+from auv_common.vehicle import Coefficients
+from auv_fsmc_controller.nominal import (
+    ControlOutput,
+    Limits,
+    Reference,
+    pitch_moment,
+    pitch_terms,
+    saturated_output,
+    surge_force,
+    surge_terms,
+)
+from auv_fsmc_controller.observer import observer_start, observer_step
+
+
+class Params(NamedTuple):
+    n: Coefficients  # nominal model
+    lim: Limits
+    k3: float  # 1/s
+    k4: float  # 1/s
+    dob_omega_u: float  # rad/s, surge observer bandwidth L_u
+    dob_omega_q: float  # rad/s, pitch observer bandwidth L_q
+    sigma_gain: float  # 1/s^2, lambda on sigma
+
+
+class State(NamedTuple):
+    started: bool
+    t: float  # s, time of the last step
+    p_u: float  # observer states p and estimates d_hat [N, N m]
+    d_u: float
+    p_q: float
+    d_q: float
+    applied_u: float  # tau + F(x) of the last step [N, N m]
+    applied_q: float
+
+
+def params_from_config(cfg: Mapping[str, object]) -> Params:
+    c = section(cfg, "controller")
+    return Params(Coefficients.from_mapping(section(cfg, "nominal")),
+                  Limits(float(c["tau_u_max"]), float(c["tau_q_max"])), float(c["k3"]),
+                  float(c["k4"]), float(c["dob_omega_u"]), float(c["dob_omega_q"]),
+                  float(c["sigma_gain"]))
+
+
+def start(p: Params) -> State:
+    return State(False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def step(p: Params, st: State, t: float, x: Sequence[float], ref: Reference
+         ) -> tuple[State, ControlOutput]:
+    """Eq. (24) with kappa sgn(e) replaced by the observed disturbance d_hat / m_bar."""
+    _, _, theta, u, w, q = x
+    n = p.n
+    if st.started:
+        h = t - st.t
+        p_u, d_u = observer_step(p.dob_omega_u, n.m11, h, st.p_u, st.d_u, st.applied_u, u)
+        p_q, d_q = observer_step(p.dob_omega_q, n.m33, h, st.p_q, st.d_q, st.applied_q, q)
+    else:
+        p_u, p_q = observer_start(p.dob_omega_u, n.m11, u), observer_start(p.dob_omega_q,
+                                                                             n.m33, q)
+        d_u = d_q = 0.0
+    u_e, q_e = u - ref.u_d, q - ref.q_d
+    a_u, a_q = d_u / n.m11, d_q / n.m33
+    tau_u = surge_force(n, p.k3, u, w, q, ref, u_e, a_u)
+    tau_q = pitch_moment(n, p.k4, theta, u, w, q, ref, q_e, p.sigma_gain * ref.sigma, a_q)
+    out = saturated_output(p.lim, tau_u, tau_q, u_e, q_e, a_u, a_q, 0.0, 0.0)
+    applied_u = out.tau_u - surge_terms(n, u, w, q)  # tau + F_u(x)
+    applied_q = out.tau_q - pitch_terms(n, theta, u, w, q)
+    return State(True, t, p_u, d_u, p_q, d_q, applied_u, applied_q), out
