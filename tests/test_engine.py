@@ -150,7 +150,7 @@ ONE_IMPLEMENTATION = {
     "eq. (9) x_e": r"dx \* p\.c_F - dz \* p\.s_F",
     "eq. (29) Euler step": r"kappa \+ h \* delta",
     "angle wrap": r"% TWO_PI|np\.mod\(np\.pi",
-    "sinc series": r"a \* a / 6\.0",
+    "sinc series": r"1\.0 \+ a2 \* \(_S3",
 }
 
 

@@ -121,10 +121,10 @@ def main(argv: list[str] | None = None) -> int:
             "us_per_trial_step": 1e6 * wall / max(1, len(records) * steps)}
     out = args.out or Path("runs") / f"campaign-{campaign.name}-{stamp:%Y%m%d-%H%M%S}"
     out.mkdir(parents=True, exist_ok=True)
-    figures = [] if args.no_plots else report.write_figures(out, campaign, records)
-    report.write_json(out / "campaign.json", campaign, records, info)
-    report.write_markdown(out / "campaign.md", campaign, records, info, figures)
     summ = report.summary(campaign, records)
+    figures = [] if args.no_plots else report.write_figures(out, campaign, records, summ)
+    report.write_json(out / "campaign.json", campaign, records, info, summ)
+    report.write_markdown(out / "campaign.md", campaign, records, info, figures, summ)
     print("\n".join(report.headline_table(summ)))
     print(f"{len(records)} runs in {wall:.1f} s ({info['us_per_trial_step']:.3f} µs per "
           f"trial-step, {where})")

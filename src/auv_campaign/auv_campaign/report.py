@@ -19,7 +19,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from auv_campaign.sampling import Campaign
-from auv_evaluation.metrics import SPEC_BOUNDS
+from auv_evaluation.metrics import METRIC_ARRAYS, SPEC_BOUNDS
 
 Record = Mapping[str, Any]
 
@@ -40,6 +40,15 @@ def _finite(v: Any) -> Any:
     return v
 
 
+def _json_record(r: Record) -> dict[str, Any]:
+    """A record for JSON: non-finite metrics (a run that ended before t_ss) as null (a draw
+    is validated, so finite)."""
+    out = dict(r)
+    for k in METRIC_ARRAYS:
+        out[k] = _finite(out[k])
+    return out
+
+
 def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     """Wilson score interval of a binomial proportion k / n."""
     if n == 0:
@@ -52,19 +61,14 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
 
 
 def _ranks(v: np.ndarray) -> np.ndarray:
-    """Ranks with ties averaged."""
+    """Ranks with ties averaged (NaNs are never tied)."""
     order = np.argsort(v, kind="mergesort")
-    r = np.empty(len(v))
-    r[order] = np.arange(len(v), dtype=float)
     sv = v[order]
-    i = 0
-    while i < len(v):
-        j = i
-        while j + 1 < len(v) and sv[j + 1] == sv[i]:
-            j += 1
-        if j > i:
-            r[order[i:j + 1]] = 0.5 * (i + j)
-        i = j + 1
+    new = np.r_[True, sv[1:] != sv[:-1]]  # the first of each group of equal values
+    starts = np.flatnonzero(new)
+    ends = np.r_[starts[1:], len(v)] - 1
+    r = np.empty(len(v))
+    r[order] = (0.5 * (starts + ends))[np.cumsum(new) - 1]
     return r
 
 
@@ -178,7 +182,7 @@ def _draw_text(campaign: Campaign, draw: Mapping[str, float], top: int | None = 
 
 
 def write_json(path: Path, campaign: Campaign, records: Sequence[Record],
-               info: Mapping[str, Any]) -> None:
+               info: Mapping[str, Any], summ: Mapping[str, Any]) -> None:
     """campaign.json: the campaign, run info, per-law summary, one record per trial."""
     doc = {
         "campaign": {"name": campaign.name, "file": campaign.source,
@@ -188,10 +192,10 @@ def write_json(path: Path, campaign: Campaign, records: Sequence[Record],
                      "parameters": {d.name: d.describe() for d in campaign.parameters},
                      "spec_bounds": SPEC_BOUNDS},
         "run": dict(info),
-        "summary": summary(campaign, records),
-        "trials": [{k: _finite(v) for k, v in r.items()} for r in records],
+        "summary": summ,
+        "trials": [_json_record(r) for r in records],
     }
-    path.write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    path.write_text(json.dumps(doc, allow_nan=False) + "\n")  # compact: the C encoder
 
 
 def _fmt(v: float) -> str:
@@ -215,9 +219,9 @@ def headline_table(summ: Mapping[str, Any]) -> list[str]:
 
 
 def write_markdown(path: Path, campaign: Campaign, records: Sequence[Record],
-                   info: Mapping[str, Any], figures: Sequence[str]) -> None:
+                   info: Mapping[str, Any], figures: Sequence[str],
+                   summ: Mapping[str, Any]) -> None:
     """campaign.md: headline rates, uncertainties, percentiles, sensitivity, worst trials."""
-    summ = summary(campaign, records)
     laws = list(summ)
     L: list[str] = [f"# Robustness campaign: {campaign.name}", ""]
     L += [f"`{info['command']}`", "",
@@ -316,10 +320,10 @@ def _metric(recs: Sequence[Record], key: str) -> np.ndarray:
     return np.where(np.isfinite(v), v, cap)  # diverged trials drawn at the largest value
 
 
-def write_figures(out: Path, campaign: Campaign, records: Sequence[Record]) -> list[str]:
+def write_figures(out: Path, campaign: Campaign, records: Sequence[Record],
+                  summ: Mapping[str, Any]) -> list[str]:
     """Histograms of s_e_max_ss and of the chattering figures; s_e_max_ss vs the top parameter."""
     groups = by_law(records)
-    summ = summary(campaign, records)
     with rc_context(RC):
         fig = _canvas((7.5, 4.5))
         ax = fig.add_subplot()

@@ -204,8 +204,9 @@ def _build_schema() -> dict[str, ParamSpec]:
         ParamSpec("fuzzy.input_scale_q", float, "q_e q_e_dot mapped to 1 [rad^2/s^3]", **gain),
         ParamSpec("fuzzy.rate_u", float, "kappa_u rate at full fuzzy output [m/s^3]", **gain),
         ParamSpec("fuzzy.rate_q", float, "kappa_q rate at full fuzzy output [rad/s^3]", **gain),
-        ParamSpec("fuzzy.width", float, "Gaussian set width on the normalised input",
-                  lo=0.0, lo_open=True, hi=2.0),
+        ParamSpec("fuzzy.width", float, "Gaussian set width on the normalised input (narrower "
+                  "sets than 0.05 make a step function, and overflow the inference)",
+                  lo=0.05, hi=2.0),
     ]
     return {s.name: s for s in specs}
 
@@ -355,9 +356,19 @@ def load_params_file(path: str | Path, overrides: Mapping[str, Any] | None = Non
 
 
 def section(values: Mapping[str, Any], prefix: str) -> dict[str, Any]:
-    """The parameters under ``prefix.`` with the prefix stripped."""
-    p = prefix + "."
-    return {k[len(p):]: v for k, v in values.items() if k.startswith(p)}
+    """The parameters under ``prefix.`` with the prefix stripped (the schema's names under
+    it, where ``values`` has them; others only when the schema has none there)."""
+    names = _schema_names_under(prefix)
+    if not names:
+        p = prefix + "."
+        return {k[len(p):]: v for k, v in values.items() if k.startswith(p)}
+    n = len(prefix) + 1
+    return {name[n:]: values[name] for name in names if name in values}
+
+
+@functools.cache
+def _schema_names_under(prefix: str) -> tuple[str, ...]:
+    return tuple(name for name in SCHEMA if name.startswith(prefix + "."))
 
 
 def default_config_path() -> Path:

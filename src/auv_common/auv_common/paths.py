@@ -21,7 +21,7 @@ from typing import Mapping, NamedTuple, Protocol, Sequence
 
 import numpy as np
 
-from auv_common.config import ConfigError
+from auv_common.config import ConfigError, section
 from auv_common.numerics import sinc, wrap_angle
 
 
@@ -50,16 +50,20 @@ def _point(x_F: float, z_F: float, dx: float, dz: float, ddx: float, ddz: float)
     """Tangent angle, its cosine and sine, and signed curvature from derivatives in s."""
     r2 = dx * dx + dz * dz
     r_norm = math.sqrt(r2)
-    kappa = -(dx * ddz - ddx * dz) / (r2 * r_norm)
-    return PathPoint(x_F, z_F, math.atan2(-dz, dx), kappa, r_norm, dx / r_norm, -dz / r_norm)
+    inv_r = 1.0 / r_norm
+    kappa = -(dx * ddz - ddx * dz) * inv_r / r2
+    nu_F = math.atan(-dz / dx) if dx > 0.0 else math.atan2(-dz, dx)  # atan2(-dz, dx)
+    return PathPoint(x_F, z_F, nu_F, kappa, r_norm, dx * inv_r, -dz * inv_r)
 
 
 def tanh_point(z0: float, a: float, s_c: float, width: float, s: float) -> PathPoint:
     """Eq. (30): x_F = s, z_F = z0 [1 + a tanh((s - s_c) / width)]."""
-    th = math.tanh((s - s_c) / width)
+    inv_w = 1.0 / width
+    # tanh via exp (one call; absolute error ~1e-16), its argument capped where it is 1.0
+    th = 1.0 - 2.0 / (math.exp(min(2.0 * (s - s_c) * inv_w, 700.0)) + 1.0)
     sech2 = 1.0 - th * th
-    dz = z0 * a * sech2 / width
-    ddz = -2.0 * z0 * a * sech2 * th / (width * width)
+    dz = z0 * a * sech2 * inv_w
+    ddz = -2.0 * dz * th * inv_w
     return _point(s, z0 * (1.0 + a * th), 1.0, dz, 0.0, ddz)
 
 
@@ -397,6 +401,4 @@ def make_path(path_type: str, params: Mapping[str, object]) -> Path:
 def path_from_config(cfg: Mapping[str, object]) -> Path:
     """The path selected by ``path.type`` in a validated flat config."""
     path_type = str(cfg["path.type"])
-    prefix = f"path.{path_type}."
-    return make_path(path_type, {k[len(prefix):]: v for k, v in cfg.items()
-                                 if k.startswith(prefix)})
+    return make_path(path_type, section(cfg, f"path.{path_type}"))

@@ -67,7 +67,8 @@ def test_paper_config_loads_and_validates(paper_cfg, config_path):
     ("nominal.d33", -5.0, "[0, inf]"),
     ("sim.dt", 2.0, "[0.0001, 1]"),
     ("initial.theta", 2.0, "[-1.5708, 1.5708]"),
-    ("fuzzy.width", 3.0, "(0, 2]"),
+    ("fuzzy.width", 3.0, "[0.05, 2]"),
+    ("fuzzy.width", 0.04, "[0.05, 2]"),  # narrower sets would overflow the inference
     ("sim.substeps", 0, "[1, 1000]"),
 ])
 def test_out_of_range_names_parameter_and_range(config_path, name, value, range_text):

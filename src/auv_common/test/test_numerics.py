@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -68,8 +69,12 @@ def test_sinc_against_the_quotient_and_its_series(a):
 
 
 def test_sinc_continuous_at_the_series_switch():
-    lo, hi = sinc(1e-4 * (1 - 1e-12)), sinc(1e-4 * (1 + 1e-12))
-    assert abs(hi - lo) < 1e-15
+    for switch in (1e-4, 0.1):  # both sides equal the quotient: no jump
+        for a in (switch * (1 - 1e-12), switch, switch * (1 + 1e-12)):
+            assert sinc(a) == pytest.approx(math.sin(a) / a, rel=3e-16), a
+    for a in np.linspace(1e-4, 0.1, 1001):  # the series against the quotient where it is used
+        assert sinc(float(a)) == pytest.approx(math.sin(a) / a, rel=3e-16)
+        assert sinc(-float(a)) == sinc(float(a))
 
 
 def test_clip():

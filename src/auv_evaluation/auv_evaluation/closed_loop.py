@@ -9,6 +9,7 @@ step is bound in per law) unless ``AUV_ENGINE=python`` asks for the interpreted 
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
@@ -89,8 +90,13 @@ def closed_loop(plant: PlantParams, path: PathParams, guide: GuidanceParams, law
 def engine(law: str, mode: str | None = None) -> Callable[..., tuple[int, int, tuple]]:
     """:func:`closed_loop` with the law ``law`` bound in: compiled, or as Python
     (``mode`` 'compiled' / 'python'; default from ``AUV_ENGINE``)."""
+    return _engine(law, mode or engine_mode())
+
+
+@functools.cache
+def _engine(law: str, mode: str) -> Callable[..., tuple[int, int, tuple]]:
     bound = {"law_step": law_module(law).step}
-    if (mode or engine_mode()) == "python":
+    if mode == "python":
         return bind(closed_loop, bound)
     return compiled(closed_loop, bound)
 

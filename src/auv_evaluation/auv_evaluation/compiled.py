@@ -22,7 +22,7 @@ import tempfile
 import time
 import types
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 ENV_CACHE = "AUV_CACHE_DIR"
 ENV_ENGINE = "AUV_ENGINE"  # "compiled" (default) or "python": run the closed loop interpreted
@@ -48,25 +48,47 @@ def _callees(fn: types.FunctionType) -> dict[str, types.FunctionType]:
             if isinstance(g.get(name), types.FunctionType)}
 
 
-def source_files(fn: types.FunctionType, bindings: Mapping[str, Any] = {}) -> list[str]:
-    """Every source file of ``fn`` and of the functions it reaches (bindings included)."""
+def _key(f: types.FunctionType) -> str:
+    code = f.__code__
+    return f"{code.co_filename}:{code.co_firstlineno}:{code.co_name}"
+
+
+def call_graph(fn: types.FunctionType, bindings: Mapping[str, Any] | None = None
+               ) -> tuple[list[str], list[str]]:
+    """(source files, call edges) of ``fn`` with ``bindings`` and every function it reaches;
+    an edge is 'caller name -> callee', each function named by file, line and name."""
+    root = bind(fn, dict(bindings or {}))
     seen: set[types.FunctionType] = set()
-    todo = [fn, *(v for v in bindings.values() if isinstance(v, types.FunctionType))]
+    edges: set[str] = set()
+    todo = [root]
     while todo:
         f = todo.pop()
         if f in seen:
             continue
         seen.add(f)
-        todo.extend(_callees(f).values())
-    return sorted({f.__code__.co_filename for f in seen})
+        for name, callee in _callees(f).items():
+            edges.add(f"{_key(f)} {name} -> {_key(callee)}")
+            todo.append(callee)
+    return sorted({f.__code__.co_filename for f in seen}), sorted(edges)
 
 
-def cache_dir(files: list[str], version: str, environ: Mapping[str, str] = os.environ) -> Path:
-    """The cache folder for these sources: named by their content hash and ``version``."""
+def source_files(fn: types.FunctionType, bindings: Mapping[str, Any] | None = None
+                 ) -> list[str]:
+    """Every source file of ``fn`` and of the functions it reaches (bindings included)."""
+    return call_graph(fn, bindings)[0]
+
+
+def cache_dir(files: list[str], version: str, environ: Mapping[str, str] = os.environ,
+              graph: Sequence[str] = ()) -> Path:
+    """The cache folder for these sources: named by a hash of their contents, the call graph
+    (which function each name is bound to: the disk cache tells compiled code apart by
+    function and argument types only) and ``version``."""
     h = hashlib.sha256(f"{version} {sys.version}".encode())
-    for name in files:
+    for name in (*files, __file__):  # this file too: it sets the compile options
         h.update(name.encode())
         h.update(Path(name).read_bytes())
+    for edge in graph:
+        h.update(edge.encode())
     root = environ.get(ENV_CACHE)
     if not root:
         base = environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
@@ -118,13 +140,15 @@ def _numba() -> Any:
 
 
 @functools.cache
-def _jit(fn: types.FunctionType, bindings: tuple[tuple[str, Any], ...], folder: str) -> Any:
+def _jit(fn: types.FunctionType, bindings: tuple[tuple[str, Any], ...], folder: str,
+         inline: bool = False) -> Any:
     numba = _numba()
     numba.core.config.CACHE_DIR = folder
     clone = bind(fn, dict(bindings))
     for name, callee in _callees(clone).items():
-        clone.__globals__[name] = _jit(callee, (), folder)
-    return numba.njit(cache=True, error_model="numpy")(clone)
+        clone.__globals__[name] = _jit(callee, (), folder, True)
+    return numba.njit(cache=True, error_model="numpy",
+                      inline="always" if inline else "never")(clone)
 
 
 def numba_version() -> str:
@@ -143,7 +167,8 @@ def is_cached(fn: types.FunctionType, bindings: Mapping[str, Any] | None = None)
     version = numba_version()
     if not version:
         return False
-    folder = cache_dir(source_files(fn, dict(bindings or {})), version)
+    files, graph = call_graph(fn, bindings)
+    folder = cache_dir(files, version, graph=graph)
     return any(folder.rglob(f"*{fn.__name__}*.nbi"))
 
 
@@ -158,5 +183,6 @@ def compiled(fn: Callable[..., Any], bindings: Mapping[str, Any] | None = None) 
         raise TypeError(f"compiled() takes a plain function, got {fn!r}")
     bindings = dict(bindings or {})
     _numba()  # a clear error first when numba is missing
-    folder = cache_dir(source_files(fn, bindings), numba_version())
+    files, graph = call_graph(fn, bindings)
+    folder = cache_dir(files, numba_version(), graph=graph)
     return _jit(fn, tuple(sorted(bindings.items())), str(folder))

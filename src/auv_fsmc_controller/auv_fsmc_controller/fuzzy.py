@@ -25,14 +25,23 @@ def gaussian(x: float, centre: float, width: float) -> float:
 
 
 def infer(x: float, width: float) -> float:
-    """Crisp output in [-1, 1] for a normalised input x (clipped to the universe [-1, 1])."""
+    """Crisp output in [-1, 1] for a normalised input x (clipped to the universe [-1, 1]).
+
+    The centre of area of the singletons of :data:`RULES` (Table 1: each the centre of its
+    set, 0.5 j for j = -2..2), each weighted by its set's membership at x. The memberships
+    are taken relative to ZO's: mu_j / mu_0 = exp(a (x^2 - (x - c_j)^2)) = F^j K_j with
+    F = exp(a x), K_j = exp(-a j^2 / 4) and a = 1 / (2 width^2), so one exponential of x
+    replaces five (K_j are constants of the width). F^2 <= exp(2 a) stays finite for
+    width >= 0.05, fuzzy.width's lower bound.
+    """
     x = clip(x, -1.0, 1.0)
-    num = den = 0.0
-    for c, y in RULES:
-        mu = gaussian(x, c, width)
-        num += mu * y
-        den += mu
-    return num / den
+    a = 0.5 / (width * width)
+    k1, k2 = math.exp(-0.25 * a), math.exp(-a)
+    f = math.exp(a * x)
+    f_inv = 1.0 / f
+    r1p, r2p, r1m, r2m = f * k1, f * f * k2, f_inv * k1, f_inv * f_inv * k2  # mu_j / mu_0
+    num = (r2p - r2m) + 0.5 * (r1p - r1m)  # singletons 1, 0.5 and -1, -0.5 (ZO's is 0)
+    return num / (1.0 + (r1p + r1m) + (r2p + r2m))
 
 
 class FuzzyTuning(NamedTuple):

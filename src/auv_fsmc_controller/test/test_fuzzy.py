@@ -177,3 +177,18 @@ def test_fuzzy_gain_constant_error_keeps_kappa():
     for _ in range(100):
         k = g.update(0.01, 0.3)
     assert k == pytest.approx(0.7, abs=1e-14) and abs(g.delta) <= 1e-15
+
+
+@pytest.mark.parametrize("width", (0.05, 0.1, 0.25, 1.0, 2.0))
+def test_one_exponential_inference_equals_the_memberships_written_out(width):
+    """infer (one exp of x: memberships relative to ZO's) against the weighted average of the
+    five Gaussian memberships, over the universe and beyond, at fuzzy.width's extremes (0.05:
+    no overflow there). Both round an exponent of up to ~a = 1/(2 width^2) (each membership
+    then errs by ~a ulp): the bound is 4 ulp (1 + a)."""
+    tol = 4 * 2.2e-16 * (1.0 + 0.5 / (width * width))
+    for x in np.concatenate([np.linspace(-1.2, 1.2, 2401), [-1.0, -0.75, -0.25, 0.25, 0.75]]):
+        xc = max(-1.0, min(1.0, float(x)))
+        mu = [gaussian(xc, c, width) for c in CENTRES]
+        ref = sum(m * y for m, y in zip(mu, SINGLETONS)) / sum(mu)
+        got = infer(float(x), width)
+        assert math.isfinite(got) and got == pytest.approx(ref, abs=tol), (x, width)

@@ -19,25 +19,30 @@ def sin_difference_quotient(a: float, b: float) -> float:
     """(sin a - sin b) / (a - b) of eq. (14), continuous at a = b where it equals cos b.
 
     Uses the identity 2 cos((a+b)/2) sin((a-b)/2) / (a-b) = cos((a+b)/2) sinc((a-b)/2),
-    so it never divides by a small number.
+    so it never divides by a small number (and is symmetric in a, b).
     """
     return math.cos(0.5 * (a + b)) * sinc(0.5 * (a - b))
 
 
-def differentiate(omega: float, h: float, y: float, y_dot: float, r: float
+def differentiate(omega: float, h: float, decay: float, y: float, y_dot: float, r: float
                   ) -> tuple[float, float]:
     """One step of the linear differentiator y'' = omega^2 (r - y) - 2 omega y'.
 
-    (y, y') after h [s] with the new sample r held over the step: the exact solution
-    exp(A h) of the critically damped filter, so y' is the derivative of r filtered at
-    omega [rad/s] (causal; -40 dB/decade keeps sample-rate chatter out of y').
+    (y, y') after h [s] with the new sample r held over the step (decay = exp(-omega h),
+    :func:`differentiator_decay`): the exact solution exp(A h) of the critically damped
+    filter, so y' is the derivative of r filtered at omega [rad/s] (causal; -40 dB/decade
+    keeps sample-rate chatter out of y').
     """
     if not h > 0.0:
         return y, y_dot
-    decay = math.exp(-omega * h)
     e = y - r
     e_new = decay * ((1.0 + omega * h) * e + h * y_dot)  # exp(A h) [e, y']
     return r + e_new, decay * (-omega * omega * h * e + (1.0 - omega * h) * y_dot)
+
+
+def differentiator_decay(omega: float, h: float) -> float:
+    """exp(-omega h): the decay of :func:`differentiate` over one step of h [s]."""
+    return math.exp(-omega * h)
 
 
 def command_filter(omega: float, q_max: float, rate_max: float, k2: float, h: float,
@@ -125,7 +130,8 @@ def guidance_step(g: GuidanceParams, path: PathParams, st: GuidanceState, t: flo
     p = path_point(path, s)
     x_e, z_e = frenet_errors(p, x, z)  # eq. (9)
     U = math.sqrt(u * u + w * w)
-    alpha = math.atan2(w, u)
+    alpha = math.atan(w / u) if u > 0.0 else math.atan2(w, u)  # atan2(w, u)
+    cos_alpha, sin_alpha = (u / U, w / U) if U > 0.0 else (1.0, 0.0)
     nu_e = wrap_angle(theta - alpha - p.nu_F)
     delta_z = g.delta_z
     nu_los = math.atan(z_e / delta_z)  # eq. (11)
@@ -133,8 +139,10 @@ def guidance_step(g: GuidanceParams, path: PathParams, st: GuidanceState, t: flo
     s_dot = U_F / p.r_norm  # eq. (17)
     z_e_dot = p.kappa * U_F * x_e - U * math.sin(nu_e)  # eq. (10)
     nu_los_dot = delta_z * z_e_dot / (z_e * z_e + delta_z * delta_z)
+    decay = differentiator_decay(g.diff_omega, h)  # both differentiators share the step
     if st.started:
-        a_y, alpha_dot = differentiate(g.diff_omega, h, st.alpha_y, st.alpha_y_dot, alpha)
+        a_y, alpha_dot = differentiate(g.diff_omega, h, decay, st.alpha_y, st.alpha_y_dot,
+                                       alpha)
     else:  # a first sample initialises y = r, y' = 0
         a_y, alpha_dot = alpha, 0.0
     sigma = nu_e - nu_los
@@ -143,7 +151,7 @@ def guidance_step(g: GuidanceParams, path: PathParams, st: GuidanceState, t: flo
     q_raw, xi = q_d, st.xi
     if not g.command_filter:
         if st.started:
-            q_y, q_d_dot = differentiate(g.diff_omega, h, st.q_y, st.q_y_dot, q_raw)
+            q_y, q_d_dot = differentiate(g.diff_omega, h, decay, st.q_y, st.q_y_dot, q_raw)
         else:
             q_y, q_d_dot = q_raw, 0.0
     else:  # q_d, q_d_dot := q_c, q_c_dot; sigma := sigma - xi
@@ -155,8 +163,8 @@ def guidance_step(g: GuidanceParams, path: PathParams, st: GuidanceState, t: flo
         q_y = q_d
         sigma = sigma - xi
     U_d = g.U_d
-    u_d = U_d * math.cos(alpha)  # eq. (20)
-    u_d_dot = -U_d * math.sin(alpha) * alpha_dot
+    u_d = U_d * cos_alpha  # eq. (20)
+    u_d_dot = -U_d * sin_alpha * alpha_dot
     return (GuidanceState(True, t, s, s_dot, a_y, alpha_dot, q_y, q_d_dot, xi, q_raw),
             GuidanceOutput(s, s_dot, p.x_F, p.z_F, p.nu_F, p.kappa, x_e, z_e, nu_e, nu_los,
                            nu_los_dot, U, U_F, alpha, alpha_dot, u_d, u_d_dot, q_d, q_d_dot,

@@ -18,6 +18,7 @@ from auv_los_guidance.guidance import (
     LosGuidance,
     command_filter,
     differentiate,
+    differentiator_decay,
     guidance_from_config,
     guidance_params,
     sin_difference_quotient,
@@ -62,9 +63,10 @@ def test_sdq_continuous_across_a_equals_b(b, d):
 
 
 def test_sdq_continuous_at_series_switch():
-    """The code switches from a series to sin(h)/h at |a-b|/2 = 1e-4: no jump there."""
+    """sinc switches from its series to sin(h)/h at |a-b|/2 = 0.1 (before: 1e-4): no jump."""
     b = 0.8
-    for d in (2e-4 * (1 - 1e-12), 2e-4 * (1 + 1e-12), 2e-4):
+    for d in (2e-4 * (1 - 1e-12), 2e-4 * (1 + 1e-12), 2e-4, 0.2 * (1 - 1e-12),
+              0.2 * (1 + 1e-12), 0.2):
         assert sin_difference_quotient(b + d, b) == pytest.approx(_sdq_reference(b + d, b),
                                                                   rel=1e-15)
 
@@ -110,12 +112,13 @@ class Differentiator:
         if self.y is None:
             self.y = r
         else:
-            self.y, self.y_dot = differentiate(self.omega, h, self.y, self.y_dot, r)
+            decay = differentiator_decay(self.omega, h)
+            self.y, self.y_dot = differentiate(self.omega, h, decay, self.y, self.y_dot, r)
         return self.y, self.y_dot
 
 
 def test_differentiator_holds_for_no_time_step():
-    assert differentiate(20.0, 0.0, 3.5, 0.2, 9.0) == (3.5, 0.2)  # h = 0: no propagation
+    assert differentiate(20.0, 0.0, 1.0, 3.5, 0.2, 9.0) == (3.5, 0.2)  # h = 0: no step
 
 
 def test_guidance_first_sample_initialises_its_differentiators():

@@ -13,7 +13,7 @@ from math import cos, sin
 from typing import Mapping, NamedTuple
 
 from auv_common.config import section
-from auv_common.numerics import clip
+from auv_common.numerics import clip, rotate
 from auv_common.vehicle import Coefficients
 
 State = tuple[float, float, float, float, float, float]
@@ -35,26 +35,46 @@ class PlantParams(NamedTuple):
     substeps: int  # RK4 steps per period
 
 
-def disturbance(p: PlantParams, t: float) -> tuple[float, float, float]:
-    """Eq. (31): the loads (tau_Ex, tau_Ez, tau_Eq) f(t), f(t) = 1 + a sin(omega t + phase)."""
-    f = 1.0 + p.amplitude * math.sin(p.omega * t + p.phase)
+def loads(p: PlantParams, sin_phase: float) -> tuple[float, float, float]:
+    """Eq. (31): (tau_Ex, tau_Ez, tau_Eq) f with f = 1 + a sin_phase, sin_phase the value of
+    sin(omega t + phase) at the time wanted."""
+    f = 1.0 + p.amplitude * sin_phase
     return p.tau_Ex * f, p.tau_Ez * f, p.tau_Eq * f
+
+
+def disturbance(p: PlantParams, t: float) -> tuple[float, float, float]:
+    """Eq. (31) at time t [s]: the loads with f(t) = 1 + a sin(omega t + phase)."""
+    return loads(p, math.sin(p.omega * t + p.phase))
 
 
 def derivative(c: Coefficients, theta: float, u: float, w: float, q: float, tau_u: float,
                tau_q: float, tau_E: tuple[float, float, float]) -> State:
     """Eq. (1) + eq. (3): d/dt (x, z, theta, u, w, q) for inputs tau_u [N], tau_q [N m] and
     the disturbance loads tau_E (x and z do not enter the right-hand side)."""
+    return derivative_sc(c, inverse_masses(c), sin(theta), cos(theta), u, w, q, tau_u, tau_q,
+                         tau_E)
+
+
+def inverse_masses(c: Coefficients) -> tuple[float, float, float]:
+    """(1 / m11, 1 / m22, 1 / m33) [1/kg, 1/kg, 1/(kg m^2)]."""
+    return 1.0 / c.m11, 1.0 / c.m22, 1.0 / c.m33
+
+
+def derivative_sc(c: Coefficients, inv_m: tuple[float, float, float], st: float, ct: float,
+                  u: float, w: float, q: float, tau_u: float, tau_q: float,
+                  tau_E: tuple[float, float, float]) -> State:
+    """:func:`derivative` with the inverse masses and sin(theta), cos(theta) given (RK4
+    forms the first once per step, and turns the angle per stage)."""
+    inv_m11, inv_m22, inv_m33 = inv_m
     tau_Ex, tau_Ez, tau_Eq = tau_E
-    st, ct = sin(theta), cos(theta)
     x_dot = u * ct + w * st  # eq. (1)
     z_dot = -u * st + w * ct
     u_dot = (-c.m22 * w * q - (c.d11 + c.du2 * abs(u) + c.du3 * u * u) * u + tau_u
-             + tau_Ex * ct - tau_Ez * st) / c.m11  # eq. (3)
+             + tau_Ex * ct - tau_Ez * st) * inv_m11  # eq. (3)
     w_dot = (c.m11 * u * q - (c.d22 + c.dw2 * abs(w) + c.dw3 * w * w) * w
-             + tau_Ex * st + tau_Ez * ct) / c.m22
+             + tau_Ex * st + tau_Ez * ct) * inv_m22
     q_dot = ((c.m22 - c.m11) * u * w - (c.d33 + c.dq2 * abs(q) + c.dq3 * q * q) * q
-             - c.B * c.l_cb * st + tau_q + tau_Eq) / c.m33
+             - c.B * c.l_cb * st + tau_q + tau_Eq) * inv_m33
     return x_dot, z_dot, q, u_dot, w_dot, q_dot
 
 
@@ -62,20 +82,32 @@ def rk4_step(p: PlantParams, t: float, s: State, tau_u: float, tau_q: float,
              h: float) -> State:
     """One classical RK4 step of length h [s] from time t, inputs held (zero-order hold).
 
-    Stages k1..k4 at t, t + h/2, t + h/2, t + h; the disturbance is evaluated once per
-    distinct stage time.
+    Stages k1..k4 at t, t + h/2, t + h/2, t + h. The sine and cosine of each stage's pitch,
+    and of the disturbance phase at the three stage times, come from one library call each
+    at t, turned by the stage's small increment (auv_common.numerics.rotate).
     """
     x, z, theta, u, w, q = s
     c, h2 = p.c, 0.5 * h
-    tau_E_start, tau_E_mid, tau_E_end = disturbance(p, t), disturbance(p, t + h2), \
-        disturbance(p, t + h)
-    k1x, k1z, k1t, k1u, k1w, k1q = derivative(c, theta, u, w, q, tau_u, tau_q, tau_E_start)
-    k2x, k2z, k2t, k2u, k2w, k2q = derivative(c, theta + h2 * k1t, u + h2 * k1u, w + h2 * k1w,
-                                              q + h2 * k1q, tau_u, tau_q, tau_E_mid)
-    k3x, k3z, k3t, k3u, k3w, k3q = derivative(c, theta + h2 * k2t, u + h2 * k2u, w + h2 * k2w,
-                                              q + h2 * k2q, tau_u, tau_q, tau_E_mid)
-    k4x, k4z, k4t, k4u, k4w, k4q = derivative(c, theta + h * k3t, u + h * k3u, w + h * k3w,
-                                              q + h * k3q, tau_u, tau_q, tau_E_end)
+    inv_m = inverse_masses(c)
+    st1, ct1 = sin(theta), cos(theta)
+    phase = p.omega * t + p.phase
+    sp, cp = sin(phase), cos(phase)
+    tau_E_start = loads(p, sp)
+    tau_E_mid = loads(p, rotate(sp, cp, p.omega * h2)[0])
+    tau_E_end = loads(p, rotate(sp, cp, p.omega * h)[0])
+    k1x, k1z, k1t, k1u, k1w, k1q = derivative_sc(c, inv_m, st1, ct1, u, w, q, tau_u, tau_q,
+                                                 tau_E_start)
+    st2, ct2 = rotate(st1, ct1, h2 * k1t)
+    k2x, k2z, k2t, k2u, k2w, k2q = derivative_sc(c, inv_m, st2, ct2, u + h2 * k1u,
+                                                 w + h2 * k1w, q + h2 * k1q, tau_u, tau_q,
+                                                 tau_E_mid)
+    st3, ct3 = rotate(st1, ct1, h2 * k2t)
+    k3x, k3z, k3t, k3u, k3w, k3q = derivative_sc(c, inv_m, st3, ct3, u + h2 * k2u,
+                                                 w + h2 * k2w, q + h2 * k2q, tau_u, tau_q,
+                                                 tau_E_mid)
+    st4, ct4 = rotate(st1, ct1, h * k3t)
+    k4x, k4z, k4t, k4u, k4w, k4q = derivative_sc(c, inv_m, st4, ct4, u + h * k3u, w + h * k3w,
+                                                 q + h * k3q, tau_u, tau_q, tau_E_end)
     h6 = h / 6.0
     return (x + h6 * (k1x + 2.0 * (k2x + k3x) + k4x),
             z + h6 * (k1z + 2.0 * (k2z + k3z) + k4z),
