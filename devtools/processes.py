@@ -11,7 +11,7 @@ Lessons kept here so that no caller has to learn them again:
 - A tag in each child's environment finds leftovers even after they were re-parented.
 - :meth:`ProcessRunner.close` ALWAYS stops what the runner started: SIGINT to each group,
   SIGKILL after a grace period, then ``fastdds shm clean`` when anything had to be killed
-  (SIGKILL leaves Fast DDS segments in /dev/shm, SPEC §7).
+  (SIGKILL leaves Fast DDS segments in /dev/shm, docs/ros2_wheels.md).
 - Each runner holds its own ROS_DOMAIN_ID, locked with a per-domain ``flock`` file so
   concurrent sessions (tests, benchmarks, other engineers) never share one.
 - With ``AUV_EXIT_LOG=FILE`` set, :meth:`ProcessRunner.close` appends how each process ended
@@ -46,7 +46,7 @@ TAG_VAR = "AUV_PROC_TAG"
 EXIT_LOG_VAR = "AUV_EXIT_LOG"  # a file: each runner appends one JSON line per process it ran
 KILL_GRACE = 5.0  # s between SIGINT and SIGKILL in teardown
 DOMAIN_LOCK_DIR = Path(tempfile.gettempdir()) / "auv_dds_test_domains"
-DOMAIN_RANGE = (10, 100)  # inclusive; <= 101 is safe here (SPEC §7)
+DOMAIN_RANGE = (10, 100)  # inclusive; <= 101 is safe here (docs/ros2_wheels.md)
 DOMAIN_SKIP = frozenset({42})  # run_nodes.sh's default: somebody's manual run may be on it
 
 # ------------------------------------------------------------------ ROS domains

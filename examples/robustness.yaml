@@ -6,7 +6,7 @@
 #   auv-campaign examples/robustness.yaml --trials 100          # a quick look
 #   auv-campaign examples/robustness.yaml --trial 17 --law fsmc # one draw, scalar loop
 name: robustness
-base: paper               # src/auv_bringup/config/paper_scenario.yaml (SPEC §3)
+base: paper               # src/auv_bringup/config/paper_scenario.yaml (docs/paper_notes.md)
 seed: 20240601
 trials: 1000
 law: all                  # smc, fsmc and robust on the same draws

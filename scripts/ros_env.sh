@@ -64,7 +64,7 @@ auv_clean_env() {  # drop what a sourced ROS (or another venv's bootstrapper) pu
       else LD_LIBRARY_PATH="$(IFS=:; echo "${kept[*]}")"; export LD_LIBRARY_PATH; fi
     fi
   fi
-  # the bootstrapper's guard goes with its LD_LIBRARY_PATH (SPEC §7); ROS_DOMAIN_ID, ROS_LOG_DIR,
+  # the bootstrapper's guard goes with its LD_LIBRARY_PATH (docs/ros2_wheels.md); ROS_DOMAIN_ID, ROS_LOG_DIR,
   # RMW_IMPLEMENTATION and the discovery settings stay
   for v in PYTHONPATH PYTHONHOME PYTHONSTARTUP PYTHONUSERBASE AMENT_PREFIX_PATH \
            AMENT_CURRENT_PREFIX COLCON_PREFIX_PATH CMAKE_PREFIX_PATH ROS_DISTRO ROS_VERSION \
@@ -73,7 +73,7 @@ auv_clean_env() {  # drop what a sourced ROS (or another venv's bootstrapper) pu
     [ "$v" = AMENT_PREFIX_PATH ] && [ "$AMENT_PREFIX_PATH" = "$venv" ] || dropped+=("$v")
     unset "$v"
   done
-  export AMENT_PREFIX_PATH="$venv"  # get_package_share_directory finds the wheels (SPEC §7)
+  export AMENT_PREFIX_PATH="$venv"  # get_package_share_directory finds the wheels (docs/ros2_wheels.md)
   case "$PATH" in "$venv/bin:"*) ;; *) export PATH="$venv/bin:$PATH" ;; esac
   AUV_CLEANED="${dropped[*]:-nothing}"
 }

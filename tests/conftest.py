@@ -1,4 +1,5 @@
-"""Shared fixtures: the paper's scenario config (SPEC §3) loaded through the real loader."""
+"""Shared fixtures: the paper's scenario config (docs/paper_notes.md) loaded through the real
+loader, and a DdsRunner per test."""
 
 from __future__ import annotations
 

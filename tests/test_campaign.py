@@ -205,7 +205,7 @@ def test_report_files(report_dir):
     assert set(METRIC_KEYS) <= set(rec) and "plant.m22" in rec["draw"]
     assert set(doc["summary"]) == {"smc", "fsmc", "robust"}
     md = (report_dir / "campaign.md").read_text()
-    for text in ("## Success rate against SPEC §5", "| SMC | 6 |", "| FSMC | 6 |",
+    for text in ("## Success rate against the paper's bounds", "| SMC | 6 |", "| FSMC | 6 |",
                  "| ROBUST | 6 |",
                  "p50", "## Worst trials", "--trial", "## Sensitivity"):
         assert text in md

@@ -98,7 +98,7 @@ def write_bag(path: Path, states: np.ndarray, wrenches: np.ndarray) -> None:
 
 
 def independent_metrics(states: np.ndarray, wrenches: np.ndarray) -> dict[str, float]:
-    """SPEC §5 metrics at the nearest point of eq. (30), computed from the formulas."""
+    """The paper's metrics at the nearest point of eq. (30), computed from the formulas."""
     t = states[:, 0] * 1e-3
     x, z, u, w = states[:, 1], states[:, 2], states[:, 4], states[:, 5]
 

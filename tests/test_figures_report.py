@@ -65,7 +65,7 @@ def test_report_contents_and_links(study: tuple, figures: list[Path]) -> None:
     assert "| metric | smc | fsmc |" in text
     for key in METRIC_KEYS[1:]:
         assert f"| {ROWS[key][0]} |" in text, key
-    assert re.search(r"\| SPEC §5 bounds \| \*\*(pass|FAIL)\*\*", text)
+    assert re.search(r"\| the paper\'s bounds \| \*\*(pass|FAIL)\*\*", text)
     assert "## SMC versus FSMC" in text
     for label in ("tv_tau_u_ss", "tv_tau_q_ss", "energy_tau_q"):
         assert re.search(re.escape(ROWS[label][0]) + r" \|.*\| (yes|\*\*no\*\*) \|", text)
@@ -83,7 +83,7 @@ def test_comparison_verdict_on_this_scenario(study: tuple, tmp_path: Path) -> No
     ok = (by["smc"]["tv_tau_u_ss"] >= 10 * by["fsmc"]["tv_tau_u_ss"]
           and by["smc"]["tv_tau_q_ss"] >= 10 * by["fsmc"]["tv_tau_q_ss"]
           and by["smc"]["energy_tau_q"] > by["fsmc"]["energy_tau_q"])
-    assert ("All SPEC §5 comparison criteria hold." in text) == ok
+    assert ("All of the paper's comparison criteria hold." in text) == ok
     assert "## Figures" not in text
 
 

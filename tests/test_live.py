@@ -172,8 +172,8 @@ def bag_schemas(bag) -> dict[str, tuple[str, str, str]]:
 
 
 def tanh_path(cfg: dict, s: float) -> tuple[float, float, float]:
-    """Eq. (30) (SPEC §3): x_F = s, z_F = z0 [1 + a tanh((s - s_c)/w)]; tangent elevation
-    nu_F = atan2(-z'_F, x'_F), z down."""
+    """Eq. (30): x_F = s, z_F = z0 [1 + a tanh((s - s_c)/w)]; tangent elevation
+    nu_F = atan2(-z'_F, x'_F), z down (docs/paper_notes.md)."""
     z0, a, s_c, w = (cfg[f"path.tanh.{k}"] for k in ("z0", "a", "s_c", "width"))
     th = math.tanh((s - s_c) / w)
     return s, z0 * (1.0 + a * th), math.atan2(-z0 * a * (1.0 - th * th) / w, 1.0)

@@ -29,7 +29,7 @@ VENV_BIN = ROOT / ".venv" / "bin"
 SUITE = frozenset(p.parent.name for p in (ROOT / "src").glob("*/package.xml"))
 
 # Import name -> rosdep key (rosdistro's rosdep/python.yaml; "-pip" keys install with pip),
-# or None where rosdep has no key and the module comes from pip only (see README).
+# or None where rosdep has no key and the module comes from pip only (docs/packaging.md).
 IMPORT_KEYS: dict[str, str | None] = {
     "numpy": "python3-numpy",
     "yaml": "python3-yaml",

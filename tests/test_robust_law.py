@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from auv_common.config import ConfigError, validate
 from auv_common.vehicle import Coefficients
 from auv_evaluation.closed_loop import run_metrics
-from auv_evaluation.metrics import SPEC_BOUNDS
+from auv_evaluation.metrics import PAPER_BOUNDS
 from auv_fsmc_controller.controller import DynamicsController
 from auv_fsmc_controller.laws import robust
 from auv_fsmc_controller.nominal import Limits
@@ -76,7 +76,7 @@ def test_lyapunov_function_decreases_along_the_true_dynamics(_paper_cfg_master, 
 def test_paper_scenario_target(paper_cfg):
     smc, rob = _metrics(paper_cfg, "smc"), _metrics(paper_cfg, "robust")
     assert rob["s_e_max_ss"] <= 0.005
-    for key, bound in SPEC_BOUNDS.items():
+    for key, bound in PAPER_BOUNDS.items():
         assert rob[key] < bound, key
     assert smc["tv_tau_q_ss"] >= 100.0 * rob["tv_tau_q_ss"]
     assert smc["tv_tau_u_ss"] >= 100.0 * rob["tv_tau_u_ss"]
@@ -85,5 +85,5 @@ def test_paper_scenario_target(paper_cfg):
 def test_halved_torque_limit_paper_scenario(paper_cfg):
     paper_cfg["controller.tau_q_max"] = 5000.0
     rob = _metrics(paper_cfg, "robust")
-    for key, bound in SPEC_BOUNDS.items():
+    for key, bound in PAPER_BOUNDS.items():
         assert rob[key] < bound, key

@@ -1,4 +1,5 @@
-"""The paper's scenario (SPEC §3) end to end, in-process: SPEC §5 reproduction criteria."""
+"""The paper's scenario end to end, in-process: the reproduction criteria of
+docs/paper_notes.md."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from auv_common.config import default_config_path, load_params_file
 from auv_evaluation.closed_loop import COLUMNS, run_closed_loop
 from auv_evaluation.metrics import (
     METRIC_KEYS,
-    SPEC_BOUNDS,
+    PAPER_BOUNDS,
     compute_metrics,
     spec_failures,
 )
@@ -91,7 +92,7 @@ def test_fsmc_kappa_within_bounds(runs, cfg):
 
 
 def test_derivative_method_is_not_the_source_of_chattering(runs, cfg):
-    """SPEC §4: the feed-forward derivatives vary far less than the SMC wrench does.
+    """docs/paper_notes.md: the feed-forward derivatives vary far less than the SMC wrench does.
 
     Over t >= 60 s, total variation per second of nominal.m33 * q_d_dot (resp.
     nominal.m11 * u_d_dot) is < 10 % of that of tau_q (resp. tau_u) under SMC, so the
@@ -138,7 +139,7 @@ def test_offline_other_paths_meet_spec5(tmp_path, path, capsys):
     assert [m["law"] for m in data] == ["smc", "fsmc", "robust"]
     for m in data:
         assert m["spec_failures"] == []
-        for key, bound in SPEC_BOUNDS.items():
+        for key, bound in PAPER_BOUNDS.items():
             assert m[key] < bound, (path, m["law"], key)
 
 

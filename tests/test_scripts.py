@@ -2,7 +2,8 @@
 
 A user's shell has ROS 2 sourced: ``ros2`` on PATH, PYTHONPATH / AMENT_PREFIX_PATH /
 LD_LIBRARY_PATH of that ROS. The real ros2 CLI is not installable here (neither PyPI nor
-Debian, SPEC §7), so these tests put a **test double** of it on PATH (``STANDIN_ROS2`` below,
+Debian, docs/ros2_wheels.md), so these tests put a **test double** of it on PATH
+(``STANDIN_ROS2`` below,
 labelled as such in its own text): it implements only ``ros2 run PKG EXE ARGS...`` and resolves
 what ros2run resolves, ``<prefix>/lib/PKG/EXE`` of the first AMENT_PREFIX_PATH prefix whose
 ament index lists PKG, running it as a child and returning its exit code as ros2run does

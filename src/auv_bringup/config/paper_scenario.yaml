@@ -1,4 +1,4 @@
-# The paper's scenario (Yu, Xiang, Zuo, Xu), SPEC §3, as a ROS 2 params file.
+# The paper's scenario (Yu, Xiang, Zuo, Xu), as a ROS 2 params file (docs/paper_notes.md).
 # Every node (sim_node, los_guidance_node, fsmc_controller_node, recorder) and
 # auv-offline read this one file. Gains the paper does not give are ours: see README.
 /**:

@@ -1,8 +1,9 @@
 """Campaign report: campaign.json (per trial), campaign.md (rates, percentiles, worst trials), PNGs.
 
-Success of a trial = the SPEC §5 bounds of :data:`auv_evaluation.metrics.SPEC_BOUNDS` all
-met (and no divergence). The most influential parameter of a law is the sampled parameter
-with the largest |Spearman rank correlation| with s_e_max_ss over that law's trials.
+Success of a trial = the paper's bounds (:data:`auv_evaluation.metrics.PAPER_BOUNDS`,
+docs/paper_notes.md) all met (and no divergence). The most influential parameter of a law is
+the sampled parameter with the largest |Spearman rank correlation| with s_e_max_ss over that
+law's trials.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from auv_campaign.sampling import Campaign
-from auv_evaluation.metrics import METRIC_ARRAYS, SPEC_BOUNDS
+from auv_evaluation.metrics import METRIC_ARRAYS, PAPER_BOUNDS
 
 Record = Mapping[str, Any]
 
@@ -118,7 +119,7 @@ def summary(campaign: Campaign, records: Sequence[Record]) -> dict[str, Any]:
             "trials": n, "successes": k, "success_rate": k / n if n else 0.0,
             "success_ci95": [lo, hi],
             "bound_pass_rate": {b: float(np.mean([float(r[b]) < lim for r in recs]))
-                                for b, lim in SPEC_BOUNDS.items()},
+                                for b, lim in PAPER_BOUNDS.items()},
             "diverged": int(sum(bool(r["diverged"]) for r in recs)),
             "failure_modes": {mode: sum(failure_mode(r) == mode for r in recs)
                               for mode in ("diverged", "lost control",
@@ -137,8 +138,8 @@ def summary(campaign: Campaign, records: Sequence[Record]) -> dict[str, Any]:
 
 
 def severity(r: Record) -> float:
-    """Largest metric / bound over the SPEC §5 bounds (>= 1 fails; inf if diverged early)."""
-    return max(float(r[b]) / lim for b, lim in SPEC_BOUNDS.items())
+    """Largest metric / bound over the paper's bounds (>= 1 fails; inf if diverged early)."""
+    return max(float(r[b]) / lim for b, lim in PAPER_BOUNDS.items())
 
 
 def reproduce_command(campaign: Campaign, trial: int, law: str) -> str:
@@ -190,7 +191,7 @@ def write_json(path: Path, campaign: Campaign, records: Sequence[Record],
                      "trials": campaign.n_trials, "laws": list(campaign.laws),
                      "overrides": campaign.overrides,
                      "parameters": {d.name: d.describe() for d in campaign.parameters},
-                     "spec_bounds": SPEC_BOUNDS},
+                     "spec_bounds": PAPER_BOUNDS},
         "run": dict(info),
         "summary": summ,
         "trials": [_json_record(r) for r in records],
@@ -205,15 +206,15 @@ def _fmt(v: float) -> str:
 
 
 def headline_table(summ: Mapping[str, Any]) -> list[str]:
-    """Markdown rows: success rate of each law against the SPEC §5 bounds."""
-    rows = ["| law | trials | success (all SPEC §5 bounds) | 95 % CI | "
-            + " | ".join(BOUND_LABELS[b] for b in SPEC_BOUNDS) + " | diverged |",
-            "|:---|---:|---:|:---:|" + "---:|" * len(SPEC_BOUNDS) + "---:|"]
+    """Markdown rows: success rate of each law against the paper's bounds."""
+    rows = ["| law | trials | success (all the paper's bounds) | 95 % CI | "
+            + " | ".join(BOUND_LABELS[b] for b in PAPER_BOUNDS) + " | diverged |",
+            "|:---|---:|---:|:---:|" + "---:|" * len(PAPER_BOUNDS) + "---:|"]
     for law, s in summ.items():
         lo, hi = s["success_ci95"]
         rows.append(f"| {law.upper()} | {s['trials']} | **{100 * s['success_rate']:.1f} %** "
                     f"| {100 * lo:.1f}–{100 * hi:.1f} % | "
-                    + " | ".join(f"{100 * s['bound_pass_rate'][b]:.1f} %" for b in SPEC_BOUNDS)
+                    + " | ".join(f"{100 * s['bound_pass_rate'][b]:.1f} %" for b in PAPER_BOUNDS)
                     + f" | {s['diverged']} |")
     return rows
 
@@ -231,13 +232,13 @@ def write_markdown(path: Path, campaign: Campaign, records: Sequence[Record],
           f"seed {campaign.seed}. Ran {info['date']} on {info['machine']}: "
           f"{info['wall_s']:.1f} s wall with {info['where']} "
           f"({info['us_per_trial_step']:.3f} µs per trial-step).", "",
-          "## Success rate against SPEC §5", "",
+          "## Success rate against the paper's bounds", "",
           f"A trial succeeds when every bound holds after t_ss = "
           f"{campaign.base['scenario.t_ss']:g} s (and the state stays finite).", ""]
     L += headline_table(summ)
     L += ["", f"Failure modes: *lost control* = max \\|ν_e\\| after t_ss ≥ {LOST_NU_E} rad "
           "(the vehicle pitched away from the path or tumbled); *tracks, misses a bound* = "
-          "follows the path with an error above a SPEC §5 bound.", "",
+          "follows the path with an error above one of the paper's bounds.", "",
           "| law | diverged | lost control (median saturated share) | tracks, misses a bound |",
           "|:---|---:|---:|---:|"]
     for law, s in summ.items():
@@ -271,7 +272,7 @@ def write_markdown(path: Path, campaign: Campaign, records: Sequence[Record],
         L.append(f"| `{p}` | " + " | ".join(f"{summ[law]['spearman_s_e_max_ss'][p]:+.3f}"
                                              for law in laws) + " |")
     L += ["", "## Worst trials", "",
-          "Ranked by the largest metric / bound ratio over the SPEC §5 bounds (≥ 1 fails). "
+          "Ranked by the largest metric / bound ratio over the paper's bounds (≥ 1 fails). "
           "Each command re-runs the draw with the scalar loop (`auv-offline`'s) and prints its "
           "metrics; the full draws are in `campaign.json`.", ""]
     for law, recs in by_law(records).items():
@@ -334,8 +335,8 @@ def write_figures(out: Path, campaign: Campaign, records: Sequence[Record],
             ax.hist(v, bins=bins, histtype="stepfilled", alpha=0.45,
                     color=COLORS.get(law, "tab:gray"), edgecolor=COLORS.get(law, "tab:gray"),
                     label=f"{law.upper()} (success {rate:.1f} %)")
-        ax.axvline(SPEC_BOUNDS["s_e_max_ss"], color="k", ls="--", lw=1,
-                   label="SPEC §5 bound 0.05 m")
+        ax.axvline(PAPER_BOUNDS["s_e_max_ss"], color="k", ls="--", lw=1,
+                   label="the paper's bound 0.05 m")
         ax.set_xscale("log")
         ax.set_xlabel("max s_e after t_ss [m] (log scale)")
         ax.set_ylabel("trials")
@@ -372,9 +373,9 @@ def write_figures(out: Path, campaign: Campaign, records: Sequence[Record],
             y = _metric(recs, "s_e_max_ss")
             ok = np.array([bool(r["success"]) for r in recs])
             ax.scatter(x[ok], y[ok], s=6, color=COLORS.get(law, "tab:gray"), alpha=0.6,
-                       label="meets SPEC §5")
+                       label="meets the paper's bounds")
             ax.scatter(x[~ok], y[~ok], s=10, color="k", marker="x", alpha=0.7, label="fails")
-            ax.axhline(SPEC_BOUNDS["s_e_max_ss"], color="k", ls="--", lw=1)
+            ax.axhline(PAPER_BOUNDS["s_e_max_ss"], color="k", ls="--", lw=1)
             ax.set_yscale("log")
             ax.set_xlabel(f"{p} (Spearman ρ = {sens[p]:+.2f})")
             ax.set_ylabel("max s_e after t_ss [m]")

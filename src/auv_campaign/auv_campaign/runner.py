@@ -20,7 +20,7 @@ from typing import Any, Callable, Iterable, Sequence, TextIO
 from auv_campaign.sampling import Campaign, CampaignError, trial_config
 from auv_common.config import ConfigError
 from auv_evaluation.closed_loop import run_metrics
-from auv_evaluation.metrics import METRIC_ARRAYS, SPEC_BOUNDS, spec_failures
+from auv_evaluation.metrics import METRIC_ARRAYS, PAPER_BOUNDS, spec_failures
 
 MAX_CHUNK = 500  # trials per chunk: small enough to spread over the workers and report often
 
@@ -48,8 +48,8 @@ def trial_record(trial: int, law: str, draw: dict[str, float], metrics: dict[str
     diverged = ending == "diverged"
     rec["diverged"] = diverged
     rec["t_end"] = t_end
-    fails = spec_failures(metrics) if all(math.isfinite(metrics[b]) for b in SPEC_BOUNDS) \
-        else [f"{b} = {metrics[b]}" for b in SPEC_BOUNDS if not math.isfinite(metrics[b])]
+    fails = spec_failures(metrics) if all(math.isfinite(metrics[b]) for b in PAPER_BOUNDS) \
+        else [f"{b} = {metrics[b]}" for b in PAPER_BOUNDS if not math.isfinite(metrics[b])]
     if diverged:
         fails = [f"diverged at t = {t_end:.2f} s", *fails]
     rec["spec_failures"] = fails

@@ -162,7 +162,7 @@ def set_stamp(stamp: Time, t_ns: int) -> None:
 
 
 def fill_state(m: Odometry, t_ns: int, state: Sequence[float]) -> Odometry:
-    """Write state (x, z, theta, u, w, q) into an Odometry in place, per SPEC §2.
+    """Write state (x, z, theta, u, w, q) into an Odometry in place (README: the topic table).
 
     Filling one message per publisher instead of building a new one each step saves
     ~10 µs per message (docs/benchmarks.md); publish() copies, so reuse is safe.
@@ -181,7 +181,7 @@ def fill_state(m: Odometry, t_ns: int, state: Sequence[float]) -> Odometry:
 
 
 def state_msg(t_ns: int, state: Sequence[float]) -> Odometry:
-    """A new Odometry of state (x, z, theta, u, w, q) per SPEC §2."""
+    """A new Odometry of state (x, z, theta, u, w, q) (README: the topic table)."""
     m = Odometry()
     m.header.frame_id = FRAME_WORLD
     m.child_frame_id = FRAME_BODY

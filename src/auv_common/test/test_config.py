@@ -33,7 +33,7 @@ def config_path():
 def test_paper_config_loads_and_validates(paper_cfg, config_path):
     assert config_path.name == "paper_scenario.yaml" and config_path.is_file()
     assert set(paper_cfg) == set(SCHEMA)
-    # SPEC §3 numbers made it through
+    # the paper's numbers made it through (docs/paper_notes.md)
     plant = section(paper_cfg, "plant")
     assert (plant["m11"], plant["m22"], plant["m33"]) == (1116.0, 2133.0, 4061.0)
     assert (plant["d11"], plant["d22"], plant["d33"]) == (25.5, 138.0, 490.0)

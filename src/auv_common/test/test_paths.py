@@ -1,4 +1,5 @@
-"""Paths: tangent angle, curvature and |r'| against finite differences; SPEC §4 sign."""
+"""Paths: tangent angle, curvature and |r'| against finite differences; the curvature sign
+(docs/paper_notes.md)."""
 
 from __future__ import annotations
 
@@ -67,7 +68,7 @@ def test_r_norm_is_fd_speed(path):
 
 @pytest.mark.parametrize("path", PATHS, ids=_ids)
 def test_kappa_is_d_nu_F_d_arclength(path):
-    """kappa = d nu_F / d(arc length) = (d nu_F / ds) / |r'| (SPEC §4)."""
+    """kappa = d nu_F / d(arc length) = (d nu_F / ds) / |r'| (docs/paper_notes.md)."""
     h = 1e-4
     for s in S_VALUES:
         p = path.point(s)
@@ -86,7 +87,7 @@ def test_paths_have_nonzero_curvature_somewhere():
 
 
 def test_tanh_kappa_is_negative_of_printed_formula():
-    """SPEC §4: with z down, kappa = -(x'z'' - x''z')/|r'|^3 (the paper prints + )."""
+    """docs/paper_notes.md: with z down, kappa = -(x'z'' - x''z')/|r'|^3 (the paper prints + )."""
     p30 = TanhDepthPath(z0=10.0, a=0.25, s_c=75.0, width=15.0)
     for s in np.linspace(0.0, 150.0, 31):
         u = (s - 75.0) / 15.0

@@ -22,7 +22,7 @@ METRIC_ARRAYS = ("s_e_max_ss", "nu_e_max_ss", "U_e_max_ss", "final_depth_error",
 METRIC_KEYS = ("law", "t_ss", *METRIC_ARRAYS)
 
 # The bounds the steady-state metrics must stay under to reproduce the paper.
-SPEC_BOUNDS = {"s_e_max_ss": 0.05, "nu_e_max_ss": 0.01, "U_e_max_ss": 0.05,
+PAPER_BOUNDS = {"s_e_max_ss": 0.05, "nu_e_max_ss": 0.01, "U_e_max_ss": 0.05,
                "final_depth_error": 0.05}
 
 
@@ -124,5 +124,5 @@ def compute_metrics(traj: Mapping[str, np.ndarray], law: str, t_ss: float,
 
 def spec_failures(metrics: Mapping[str, float | str]) -> list[str]:
     """Human-readable list of the paper's bounds the metrics break (empty: all met)."""
-    return [f"{k} = {metrics[k]:.4g} >= {bound}" for k, bound in SPEC_BOUNDS.items()
+    return [f"{k} = {metrics[k]:.4g} >= {bound}" for k, bound in PAPER_BOUNDS.items()
             if not float(metrics[k]) < bound]

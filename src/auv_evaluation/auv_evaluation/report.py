@@ -1,4 +1,5 @@
-"""GitHub-flavoured Markdown report of a study: metrics table, SPEC §5 verdicts, figures."""
+"""GitHub-flavoured Markdown report of a study: metrics table, verdicts against the paper
+(docs/paper_notes.md), figures."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import re
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from auv_evaluation.metrics import METRIC_KEYS, SPEC_BOUNDS, spec_failures
+from auv_evaluation.metrics import METRIC_KEYS, PAPER_BOUNDS, spec_failures
 
 # metric key -> (row label with unit, format, scale applied before formatting)
 ROWS = {
@@ -26,7 +27,8 @@ ROWS = {
     "iae_s_e": ("∫s_e dt [m·s]", "{:.4g}", 1.0),
     "saturated_fraction": ("samples with τ_u or τ_q saturated [%]", "{:.2f}", 100.0),
 }
-# SPEC §5 comparison: (metric key, criterion text, minimum SMC/FSMC ratio, strict)
+# The paper's SMC / FSMC comparison (docs/paper_notes.md): (metric key, criterion text,
+# minimum SMC/FSMC ratio, strict)
 COMPARISON = (
     ("tv_tau_u_ss", "≥ 10 (FSMC 10× smoother)", 10.0, False),
     ("tv_tau_q_ss", "≥ 10 (FSMC 10× smoother)", 10.0, False),
@@ -92,7 +94,7 @@ def format_metrics_table(metrics: Sequence[Mapping], spec_row: bool = True) -> s
     rows = [[ROWS.get(k, (k,))[0]] + [_fmt(k, m.get(k)) for m in metrics]
             for k in METRIC_KEYS if k != "law"]
     if spec_row:
-        rows.append(["SPEC §5 bounds"] + [_verdict(m) for m in metrics])
+        rows.append(["the paper's bounds"] + [_verdict(m) for m in metrics])
     return _table(header, rows)
 
 
@@ -103,7 +105,7 @@ def _ratio(a: float, b: float) -> float:
 
 
 def _comparison(smc: Mapping, fsmc: Mapping) -> tuple[str, bool]:
-    """Markdown table of the SMC/FSMC ratios of SPEC §5 and whether all criteria hold."""
+    """Markdown table of the SMC/FSMC ratios the paper asks for and whether all criteria hold."""
     rows, ok = [], True
     for key, text, minimum, strict in COMPARISON:
         r = _ratio(float(smc[key]), float(fsmc[key]))
@@ -123,21 +125,21 @@ def _figure_alt(path: Path) -> str:
 
 def write_report(metrics: Sequence[Mapping], figures: Sequence[Path], out_path: Path,
                  title: str, notes: Sequence[str] = ()) -> Path:
-    """Write the Markdown report (metrics, SPEC §5 verdicts, comparison, figures); return it."""
+    """Write the Markdown report (metrics, verdicts, comparison, figures); return it."""
     out_path = Path(out_path)
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    bounds = ", ".join(f"{k} < {v:g}{_unit(k)}" for k, v in SPEC_BOUNDS.items())
+    bounds = ", ".join(f"{k} < {v:g}{_unit(k)}" for k, v in PAPER_BOUNDS.items())
     parts = [f"# {title}", ""]
     if notes:
         parts += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]
-    parts += ["## Metrics", "", f"SPEC §5 bounds (t ≥ t_ss): {bounds}.", "",
+    parts += ["## Metrics", "", f"The paper's bounds (t ≥ t_ss): {bounds}.", "",
               format_metrics_table(metrics), ""]
     by_law = {str(m.get("law", "")).lower(): m for m in metrics}
     if "smc" in by_law and "fsmc" in by_law:
         table, ok = _comparison(by_law["smc"], by_law["fsmc"])
-        verdict = ("All SPEC §5 comparison criteria hold." if ok
-                   else "Some SPEC §5 comparison criteria do NOT hold.")
-        parts += ["## SMC versus FSMC (SPEC §5 comparison)", "",
+        verdict = ("All of the paper's comparison criteria hold." if ok
+                   else "Some of the paper's comparison criteria do NOT hold.")
+        parts += ["## SMC versus FSMC (the paper's comparison)", "",
                   "Ratios SMC / FSMC; total variation over t ≥ t_ss, energy over the whole "
                   "run.", "", table, "",
                   f"**{verdict}**", ""]
