@@ -20,7 +20,7 @@ from auv_evaluation.closed_loop import run_metrics
 from auv_evaluation.metrics import PAPER_BOUNDS
 from auv_fsmc_controller.controller import DynamicsController
 from auv_fsmc_controller.laws import robust
-from auv_fsmc_controller.nominal import Limits
+from auv_fsmc_controller.nominal import Eq24, Limits
 from auv_los_guidance.guidance import guidance_from_config
 from auv_sim_node.plant import derivative
 
@@ -61,11 +61,12 @@ def test_lyapunov_function_decreases_along_the_true_dynamics(_paper_cfg_master, 
     """
     c = Coefficients.from_mapping({k[len("plant."):]: v for k, v in _paper_cfg_master.items()
                                    if k.startswith("plant.")})
-    gains = robust.Params(c, Limits(math.inf, math.inf), 10.0, 4.0, 5.0, 5.0, sigma_gain=1.0)
+    gains = robust.Params(Eq24(c, Limits(math.inf, math.inf), 10.0, 4.0), 5.0, 5.0,
+                          sigma_gain=1.0)
     ctl = DynamicsController("robust", gains)
     out = ctl.update(0.0, (0.0, 10.0, theta, u, w, q), _Ref(q_d, sigma))
     q_dot = derivative(c, theta, u, w, q, out.tau_u, out.tau_q, (0.0, 0.0, 0.0))[5]
-    q_e, lam, k2, k4 = q - q_d, gains.sigma_gain, 6.0, gains.k4
+    q_e, lam, k2, k4 = q - q_d, gains.sigma_gain, 6.0, gains.eq.k4
     assert q_dot == pytest.approx(-k4 * q_e - lam * sigma, abs=1e-9)
     sigma_dot = -k2 * sigma + q_e
     v_dot = sigma * sigma_dot + q_e * q_dot / lam

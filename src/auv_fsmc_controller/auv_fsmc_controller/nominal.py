@@ -8,8 +8,9 @@ ROS-free, plain floats (the compiled closed loop runs this same source).
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Protocol
+from typing import Mapping, NamedTuple, Protocol, Sequence
 
+from auv_common.config import section
 from auv_common.numerics import clip
 from auv_common.vehicle import Coefficients
 
@@ -47,6 +48,22 @@ class Limits(NamedTuple):
     tau_q_max: float  # N m
 
 
+class Eq24(NamedTuple):
+    """What every law's eq. (24) takes: the nominal model, the limits and the linear gains."""
+
+    n: Coefficients  # nominal model
+    lim: Limits
+    k3: float  # 1/s, surge-speed gain of eq. (23)
+    k4: float  # 1/s, pitch-rate gain of eq. (23)
+
+
+def eq24_from_config(cfg: Mapping[str, object]) -> Eq24:
+    """The nominal model, actuator limits and k3, k4 of a validated flat config."""
+    return Eq24(Coefficients.from_mapping(section(cfg, "nominal")),
+                Limits(float(cfg["controller.tau_u_max"]), float(cfg["controller.tau_q_max"])),
+                float(cfg["controller.k3"]), float(cfg["controller.k4"]))
+
+
 def surge_terms(n: Coefficients, u: float, w: float, q: float) -> float:
     """-F_u(x) of eq. (24): m22 w q + (d11 + du2 |u| + du3 u^2) u [N]."""
     return n.m22 * w * q + (n.d11 + n.du2 * abs(u) + n.du3 * u * u) * u
@@ -77,11 +94,20 @@ def pitch_moment(n: Coefficients, k4: float, theta: float, u: float, w: float, q
     return pitch_terms(n, theta, u, w, q) + n.m33 * (ref.q_d_dot - k4 * q_e - sigma_term - a_q)
 
 
-def saturated_output(lim: Limits, tau_u: float, tau_q: float, u_e: float, q_e: float,
-                     kappa_u: float, kappa_q: float, delta_u: float, delta_q: float
-                     ) -> ControlOutput:
-    """The ControlOutput of a law's raw wrench, clipped to the actuator limits."""
-    tu = clip(tau_u, -lim.tau_u_max, lim.tau_u_max)
-    tq = clip(tau_q, -lim.tau_q_max, lim.tau_q_max)
+def tracking_errors(x: Sequence[float], ref: Reference) -> tuple[float, float]:
+    """(u_e, q_e) = (u - u_d, q - q_d) of the state x = (x, z, theta, u, w, q)."""
+    return x[3] - ref.u_d, x[5] - ref.q_d
+
+
+def eq24(m: Eq24, x: Sequence[float], ref: Reference, u_e: float, q_e: float, a_u: float,
+         a_q: float, sigma_term: float, kappa_u: float, kappa_q: float, delta_u: float = 0.0,
+         delta_q: float = 0.0) -> ControlOutput:
+    """Eq. (24) with a law's robustifying accelerations a_u, a_q and its feedback on sigma,
+    clipped to the actuator limits; kappa_*, delta_* are reported as the law's gain."""
+    _, _, theta, u, w, q = x
+    tau_u = surge_force(m.n, m.k3, u, w, q, ref, u_e, a_u)
+    tau_q = pitch_moment(m.n, m.k4, theta, u, w, q, ref, q_e, sigma_term, a_q)
+    tu = clip(tau_u, -m.lim.tau_u_max, m.lim.tau_u_max)
+    tq = clip(tau_q, -m.lim.tau_q_max, m.lim.tau_q_max)
     return ControlOutput(tu, tq, u_e, q_e, kappa_u, kappa_q, delta_u, delta_q,
                          tu != tau_u, tq != tau_q)

@@ -14,7 +14,7 @@ from auv_common.vehicle import Coefficients
 from auv_fsmc_controller.controller import DynamicsController, controller_from_config
 from auv_fsmc_controller.fuzzy import FuzzyTuning, infer
 from auv_fsmc_controller.laws import fsmc, law_module, robust, smc, smc_bl
-from auv_fsmc_controller.nominal import Limits
+from auv_fsmc_controller.nominal import Eq24, Limits
 from auv_fsmc_controller.observer import observer_start, observer_step
 
 NOMINAL = Coefficients(m11=892.8, m22=1706.4, m33=3654.9, d11=22.95, d22=138.0, d33=340.0,
@@ -29,8 +29,8 @@ FUZZY_Q = FUZZY_U
 def make(law: str, **changes: float) -> DynamicsController:
     """The law ``law`` on NOMINAL with GAINS (``changes`` applied)."""
     g = dict(GAINS, **changes)
-    lim = Limits(g["tau_u_max"], g["tau_q_max"])
-    common = (NOMINAL, lim, g["k3"], g["k4"], g["kappa_u"], g["kappa_q"], g["gamma"])
+    common = (Eq24(NOMINAL, Limits(g["tau_u_max"], g["tau_q_max"]), g["k3"], g["k4"]),
+              g["kappa_u"], g["kappa_q"], g["gamma"])
     params = {"smc": lambda: smc.Params(*common),
               "smc_bl": lambda: smc_bl.Params(*common, g["boundary_layer_u"],
                                               g["boundary_layer_q"]),
@@ -179,8 +179,8 @@ def test_smc_kappa_fixed():
 def test_controller_from_config(paper_cfg):
     c = controller_from_config(paper_cfg)
     assert c.law == paper_cfg["controller.law"]
-    assert c.p.n == Coefficients.from_mapping(section(paper_cfg, "nominal"))
-    assert c.p.n.m11 == 892.8 and c.p.n.l_cb == 0.00455 and c.p.n.d33 == 340.0
+    assert c.p.eq.n == Coefficients.from_mapping(section(paper_cfg, "nominal"))
+    assert c.p.eq.n.m11 == 892.8 and c.p.eq.n.l_cb == 0.00455 and c.p.eq.n.d33 == 340.0
     assert c.p.gamma == paper_cfg["guidance.gamma"]
     assert controller_from_config(paper_cfg, "smc").law == "smc"
     paper_cfg["controller.law"] = "smc_bl"

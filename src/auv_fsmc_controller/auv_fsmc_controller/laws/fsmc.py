@@ -6,23 +6,19 @@ from typing import Mapping, NamedTuple, Sequence
 
 from auv_common.config import section
 from auv_common.numerics import sgn
-from auv_common.vehicle import Coefficients
 from auv_fsmc_controller.fuzzy import FuzzyTuning, fuzzy_gain
 from auv_fsmc_controller.nominal import (
     ControlOutput,
-    Limits,
+    Eq24,
     Reference,
-    pitch_moment,
-    saturated_output,
-    surge_force,
+    eq24,
+    eq24_from_config,
+    tracking_errors,
 )
 
 
 class Params(NamedTuple):
-    n: Coefficients  # nominal model
-    lim: Limits
-    k3: float  # 1/s
-    k4: float  # 1/s
+    eq: Eq24
     kappa_u0: float  # m/s^2, kappa_u at the start (controller.kappa_u)
     kappa_q0: float  # rad/s^2
     gamma: float  # guidance.gamma
@@ -42,17 +38,16 @@ class State(NamedTuple):
 
 
 def params_from_config(cfg: Mapping[str, object]) -> Params:
-    c, f = section(cfg, "controller"), section(cfg, "fuzzy")
+    f = section(cfg, "fuzzy")
 
     def tuning(axis: str) -> FuzzyTuning:
         return FuzzyTuning(float(f[f"kappa_{axis}_min"]), float(f[f"kappa_{axis}_max"]),
                            float(f[f"input_scale_{axis}"]), float(f[f"rate_{axis}"]),
                            float(f["width"]))
 
-    return Params(Coefficients.from_mapping(section(cfg, "nominal")),
-                  Limits(float(c["tau_u_max"]), float(c["tau_q_max"])), float(c["k3"]),
-                  float(c["k4"]), float(c["kappa_u"]), float(c["kappa_q"]),
-                  float(cfg["guidance.gamma"]), tuning("u"), tuning("q"))
+    return Params(eq24_from_config(cfg), float(cfg["controller.kappa_u"]),
+                  float(cfg["controller.kappa_q"]), float(cfg["guidance.gamma"]),
+                  tuning("u"), tuning("q"))
 
 
 def start(p: Params) -> State:
@@ -62,15 +57,12 @@ def start(p: Params) -> State:
 def step(p: Params, st: State, t: float, x: Sequence[float], ref: Reference
          ) -> tuple[State, ControlOutput]:
     """Eq. (29) first (the new gains act at this step), then eq. (24)."""
-    _, _, theta, u, w, q = x
-    u_e, q_e = u - ref.u_d, q - ref.q_d
+    u_e, q_e = tracking_errors(x, ref)
     kappa_u, kappa_q, d_u, d_q = st.kappa_u, st.kappa_q, st.delta_u, st.delta_q
     if st.started:
         h = t - st.t
         kappa_u, d_u = fuzzy_gain(p.fuzzy_u, h, kappa_u, d_u, st.u_e, u_e)
         kappa_q, d_q = fuzzy_gain(p.fuzzy_q, h, kappa_q, d_q, st.q_e, q_e)
-    tau_u = surge_force(p.n, p.k3, u, w, q, ref, u_e, kappa_u * sgn(u_e))
-    tau_q = pitch_moment(p.n, p.k4, theta, u, w, q, ref, q_e, ref.sigma / p.gamma,
-                         kappa_q * sgn(q_e))
     return (State(True, t, kappa_u, kappa_q, d_u, d_q, u_e, q_e),
-            saturated_output(p.lim, tau_u, tau_q, u_e, q_e, kappa_u, kappa_q, d_u, d_q))
+            eq24(p.eq, x, ref, u_e, q_e, kappa_u * sgn(u_e), kappa_q * sgn(q_e),
+                 ref.sigma / p.gamma, kappa_u, kappa_q, d_u, d_q))

@@ -6,26 +6,21 @@ from __future__ import annotations
 
 from typing import Mapping, NamedTuple, Sequence
 
-from auv_common.config import section
-from auv_common.vehicle import Coefficients
 from auv_fsmc_controller.nominal import (
     ControlOutput,
-    Limits,
+    Eq24,
     Reference,
-    pitch_moment,
+    eq24,
+    eq24_from_config,
     pitch_terms,
-    saturated_output,
-    surge_force,
     surge_terms,
+    tracking_errors,
 )
 from auv_fsmc_controller.observer import observer_start, observer_step
 
 
 class Params(NamedTuple):
-    n: Coefficients  # nominal model
-    lim: Limits
-    k3: float  # 1/s
-    k4: float  # 1/s
+    eq: Eq24
     dob_omega_u: float  # rad/s, surge observer bandwidth L_u
     dob_omega_q: float  # rad/s, pitch observer bandwidth L_q
     sigma_gain: float  # 1/s^2, lambda on sigma
@@ -43,11 +38,8 @@ class State(NamedTuple):
 
 
 def params_from_config(cfg: Mapping[str, object]) -> Params:
-    c = section(cfg, "controller")
-    return Params(Coefficients.from_mapping(section(cfg, "nominal")),
-                  Limits(float(c["tau_u_max"]), float(c["tau_q_max"])), float(c["k3"]),
-                  float(c["k4"]), float(c["dob_omega_u"]), float(c["dob_omega_q"]),
-                  float(c["sigma_gain"]))
+    return Params(eq24_from_config(cfg), float(cfg["controller.dob_omega_u"]),
+                  float(cfg["controller.dob_omega_q"]), float(cfg["controller.sigma_gain"]))
 
 
 def start(p: Params) -> State:
@@ -58,7 +50,7 @@ def step(p: Params, st: State, t: float, x: Sequence[float], ref: Reference
          ) -> tuple[State, ControlOutput]:
     """Eq. (24) with kappa sgn(e) replaced by the observed disturbance d_hat / m_bar."""
     _, _, theta, u, w, q = x
-    n = p.n
+    n = p.eq.n
     if st.started:
         h = t - st.t
         p_u, d_u = observer_step(p.dob_omega_u, n.m11, h, st.p_u, st.d_u, st.applied_u, u)
@@ -67,11 +59,9 @@ def step(p: Params, st: State, t: float, x: Sequence[float], ref: Reference
         p_u, p_q = observer_start(p.dob_omega_u, n.m11, u), observer_start(p.dob_omega_q,
                                                                              n.m33, q)
         d_u = d_q = 0.0
-    u_e, q_e = u - ref.u_d, q - ref.q_d
+    u_e, q_e = tracking_errors(x, ref)
     a_u, a_q = d_u / n.m11, d_q / n.m33
-    tau_u = surge_force(n, p.k3, u, w, q, ref, u_e, a_u)
-    tau_q = pitch_moment(n, p.k4, theta, u, w, q, ref, q_e, p.sigma_gain * ref.sigma, a_q)
-    out = saturated_output(p.lim, tau_u, tau_q, u_e, q_e, a_u, a_q, 0.0, 0.0)
+    out = eq24(p.eq, x, ref, u_e, q_e, a_u, a_q, p.sigma_gain * ref.sigma, a_u, a_q)
     applied_u = out.tau_u - surge_terms(n, u, w, q)  # tau + F_u(x)
     applied_q = out.tau_q - pitch_terms(n, theta, u, w, q)
     return State(True, t, p_u, d_u, p_q, d_q, applied_u, applied_q), out

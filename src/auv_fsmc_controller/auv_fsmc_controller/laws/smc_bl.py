@@ -5,24 +5,19 @@ from __future__ import annotations
 
 from typing import Mapping, NamedTuple, Sequence
 
-from auv_common.config import section
 from auv_common.numerics import clip
-from auv_common.vehicle import Coefficients
 from auv_fsmc_controller.nominal import (
     ControlOutput,
-    Limits,
+    Eq24,
     Reference,
-    pitch_moment,
-    saturated_output,
-    surge_force,
+    eq24,
+    eq24_from_config,
+    tracking_errors,
 )
 
 
 class Params(NamedTuple):
-    n: Coefficients  # nominal model
-    lim: Limits
-    k3: float  # 1/s
-    k4: float  # 1/s
+    eq: Eq24
     kappa_u: float  # m/s^2
     kappa_q: float  # rad/s^2
     gamma: float  # guidance.gamma
@@ -35,12 +30,10 @@ class State(NamedTuple):
 
 
 def params_from_config(cfg: Mapping[str, object]) -> Params:
-    c = section(cfg, "controller")
-    return Params(Coefficients.from_mapping(section(cfg, "nominal")),
-                  Limits(float(c["tau_u_max"]), float(c["tau_q_max"])), float(c["k3"]),
-                  float(c["k4"]), float(c["kappa_u"]), float(c["kappa_q"]),
-                  float(cfg["guidance.gamma"]), float(c["boundary_layer_u"]),
-                  float(c["boundary_layer_q"]))
+    return Params(eq24_from_config(cfg), float(cfg["controller.kappa_u"]),
+                  float(cfg["controller.kappa_q"]), float(cfg["guidance.gamma"]),
+                  float(cfg["controller.boundary_layer_u"]),
+                  float(cfg["controller.boundary_layer_q"]))
 
 
 def start(p: Params) -> State:
@@ -50,12 +43,8 @@ def start(p: Params) -> State:
 def step(p: Params, st: State, t: float, x: Sequence[float], ref: Reference
          ) -> tuple[State, ControlOutput]:
     """Eq. (24) with sat(e / phi) in place of sgn(e)."""
-    _, _, theta, u, w, q = x
-    u_e, q_e = u - ref.u_d, q - ref.q_d
+    u_e, q_e = tracking_errors(x, ref)
     switch_u = clip(u_e / p.boundary_layer_u, -1.0, 1.0)
     switch_q = clip(q_e / p.boundary_layer_q, -1.0, 1.0)
-    tau_u = surge_force(p.n, p.k3, u, w, q, ref, u_e, p.kappa_u * switch_u)
-    tau_q = pitch_moment(p.n, p.k4, theta, u, w, q, ref, q_e, ref.sigma / p.gamma,
-                         p.kappa_q * switch_q)
-    return State(t), saturated_output(p.lim, tau_u, tau_q, u_e, q_e, p.kappa_u, p.kappa_q,
-                                      0.0, 0.0)
+    return State(t), eq24(p.eq, x, ref, u_e, q_e, p.kappa_u * switch_u, p.kappa_q * switch_q,
+                          ref.sigma / p.gamma, p.kappa_u, p.kappa_q)
