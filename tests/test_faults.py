@@ -27,6 +27,8 @@ from dds_helpers import (
     recorder_args,
 )
 
+pytestmark = pytest.mark.processes  # every test here starts nodes or scripts
+
 FAST = {"sim.wrench_timeout": 0.5}
 
 
@@ -246,6 +248,25 @@ def test_lockstep_sim_without_wrench_warns_once_and_waits(runner):
     time.sleep(2.0)
     assert sim.running, "the sim gave up although sim.on_wrench_timeout is 'wait'"
     assert sim.stderr().count("no wrench for") == 1, sim.stderr()
+
+
+def test_a_first_state_lost_to_discovery_is_re_sent_before_the_watchdog(runner, tmp_path):
+    """The sim starts on its one counted subscriber (a recorder), so guidance and controller
+    join after the first state went out: it is re-sent until the loop answers, long before
+    the 60 s watchdog (before the fix the run waited out sim.wrench_timeout at t = 0)."""
+    params = {"scenario.duration": 1.0, "sim.wrench_timeout": 60.0}
+    rec = runner.node("recorder", params, pre_args=["--out", str(tmp_path / "bag")])
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 1})
+    assert runner.wait_for_text(sim, "subscribers matched; starting", 60), runner.logs()
+    runner.node("los_guidance_node", params)
+    runner.node("fsmc_controller_node", params)
+    assert runner.wait(sim, 120) and sim.rc == 0, runner.logs()
+    assert runner.wait(rec, 30) and rec.rc == 0, runner.logs()
+    err = sim.stderr()
+    assert "no wrench for" not in err, err
+    assert re.search(r"first step answered after [\d.]+ s and [1-9]\d* re-sends of its state",
+                     err), err
+    assert "scenario done at t = 1.00 s" in err, err
 
 
 def test_lockstep_sim_can_abort_on_wrench_timeout(runner):

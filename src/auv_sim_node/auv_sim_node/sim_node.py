@@ -27,6 +27,7 @@ from auv_sim_node.plant import plant_from_config
 PARAMS = ("scenario", "sim", "plant", "disturbance", "initial", "path",
           "controller.tau_u_max", "controller.tau_q_max")
 MATCH_SETTLE = 0.5  # s wall between "subscribers matched" and the first state
+FIRST_RESEND = 0.1  # s wall: the first state is re-sent this often until it is answered
 STATUS_ACK_WAIT = 0.3  # s wall at most, for the acknowledgement of the last messages on exit
 
 
@@ -67,6 +68,8 @@ class SimNode(SuiteNode):
         self.tau = (0.0, 0.0)  # held wrench (realtime), N and N m
         self.wait_since = time.monotonic()
         self.warned = False
+        self.answered = False  # lockstep: the loop has answered a state once
+        self.resends = 0  # of the first state, before its wrench came
         self.sent_t_ns, self.step_since = -1, time.monotonic()  # the step's first publish
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self.mode == "lockstep":
@@ -121,6 +124,12 @@ class SimNode(SuiteNode):
 
     def advance(self, tau_u: float, tau_q: float) -> None:
         """Integrate one period; end the run at the duration or on an envelope breach."""
+        if not self.answered and self.mode == "lockstep":
+            self.answered = True
+            if self.resends:
+                self.get_logger().info(
+                    f"first step answered after {time.monotonic() - self.step_since:.2f} s and "
+                    f"{self.resends} re-sends of its state (the loop was still matching)")
         self.plant.step(tau_u, tau_q)
         breach = self.envelope_breach()
         if breach is not None:
@@ -183,7 +192,8 @@ class SimNode(SuiteNode):
             if self.ready():
                 self.publish_state()
             return
-        waited = time.monotonic() - self.wait_since
+        now = time.monotonic()
+        waited = now - self.step_since
         if waited > self.wrench_timeout:
             if self.abort_on_timeout:
                 text = (f"no wrench for t = {self.t_ns() * 1e-9:.2f} s within "
@@ -199,6 +209,12 @@ class SimNode(SuiteNode):
                     "(wall); re-publishing the state and waiting")
                 self.event(f"wrench timeout at t_ns={self.t_ns()}")
                 self.warned = True
+        # Until the loop has answered once, a writer or reader that matched after the first
+        # state lost it (discovery is asymmetric, and slow on a loaded machine): re-send it
+        # soon. Later a re-send follows a timeout only; guidance and controller answer a
+        # repeated stamp with the answer they gave.
+        if now - self.wait_since > (self.wrench_timeout if self.answered else FIRST_RESEND):
+            self.resends += not self.answered
             self.publish_state()
 
     def on_wrench(self, msg: ros_io.WrenchStamped) -> None:
