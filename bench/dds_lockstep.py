@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+from auv_common import ros_io
 from bench.common import DdsSession, first_time, log, log_lines
 
 DT = 0.01  # s, sim.dt of the paper config
@@ -108,7 +109,9 @@ def run_suite(workdir: Path, duration: float, law: str = "fsmc", record: Path | 
         sampler.start()
         nodes = {}
         if record is not None:
-            nodes["recorder"] = ses.node("recorder", params, pre_args=["--out", str(record)])
+            # it joins /auv/state (letting the sim start) once the loop's writers matched
+            nodes["recorder"] = ses.node("recorder", params, pre_args=[
+                "--out", str(record), "--wait-for", *ros_io.LOOP_TOPICS])
         extra = before_sim(ses, params) if before_sim is not None else 0
         nodes["guidance"] = ses.node("los_guidance_node", params)
         nodes["controller"] = ses.node("fsmc_controller_node", params)

@@ -87,6 +87,10 @@ SUITE_TOPICS: dict[str, type] = {
     **SCENE_TOPICS,
 }
 
+# What sim_node, los_guidance_node and fsmc_controller_node publish (a recorder's --wait-for).
+LOOP_TOPICS = (TOPIC_CLOCK, TOPIC_STATUS, TOPIC_WRENCH, TOPIC_GAINS, TOPIC_LOS, TOPIC_REFERENCE,
+               TOPIC_FEEDFORWARD, TOPIC_FRENET_ERROR, TOPIC_VIRTUAL_TARGET)
+
 # Rare topics whose every message is a distinct fact for a viewer: the live bridge's rate
 # cap (live.max_rate) never drops them.
 UNCAPPED_TOPICS = (TOPIC_STATUS, TOPIC_EVENTS, TOPIC_SCENE_PATH)
