@@ -9,9 +9,7 @@ made once per session (``lockstep_bags``).
 from __future__ import annotations
 
 import os
-import shutil
 import signal
-import subprocess
 import time
 
 import numpy as np
@@ -26,11 +24,9 @@ from dds_helpers import (
     GAINS_TOPIC,
     GUIDANCE_TOPICS,
     PYTHON,
-    ROOT,
     RUN_NODES,
     STATE_COLUMNS,
     STATE_TOPIC,
-    VENV_BIN,
     WRENCH_TOPIC,
     DdsRunner,
     missing_steps,
@@ -40,6 +36,8 @@ from dds_helpers import (
     run_lockstep,
     stamp_ns,
 )
+
+pytestmark = pytest.mark.processes  # every test here starts nodes or scripts
 
 DT = 0.01  # sim.dt of the paper config (checked below)
 COUNTED_TOPICS = (STATE_TOPIC, WRENCH_TOPIC, *GUIDANCE_TOPICS, CLOCK_TOPIC, GAINS_TOPIC)
@@ -385,18 +383,10 @@ EXECUTABLES = (("auv_sim_node", "sim_node"), ("auv_los_guidance", "los_guidance_
                ("auv_fsmc_controller", "fsmc_controller_node"), ("auv_bag_tools", "recorder"))
 
 
-def test_colcon_build_and_run_from_install(runner, tmp_path):
-    ws = tmp_path / "ws"
-    shutil.copytree(ROOT / "src", ws / "src",
-                    ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
-    env = dict(os.environ)
-    env["PATH"] = f"{VENV_BIN}{os.pathsep}{env.get('PATH', '')}"
-    t0 = time.monotonic()
-    build = subprocess.run([str(VENV_BIN / "colcon"), "build", "--base-paths", "src"],
-                           cwd=ws, env=env, capture_output=True, text=True, timeout=600)
-    figure(f"colcon build: {time.monotonic() - t0:.1f} s wall")
-    assert build.returncode == 0, f"colcon build failed:\n{build.stdout[-4000:]}\n" \
-                                  f"{build.stderr[-4000:]}"
+def test_colcon_build_and_run_from_install(runner, built_ws):
+    """built_ws (tests/conftest.py): `colcon build --base-paths src` through scripts/build_ws.sh."""
+    ws = built_ws.ws
+    figure(f"colcon build: {built_ws.build_wall:.1f} s wall")
     for pkg, exe in EXECUTABLES:
         path = ws / "install" / pkg / "lib" / pkg / exe
         assert path.is_file() and os.access(path, os.X_OK), f"missing {path}"

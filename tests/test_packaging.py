@@ -14,7 +14,6 @@ from __future__ import annotations
 import ast
 import os
 import re
-import shutil
 import subprocess
 import sys
 import time
@@ -230,6 +229,7 @@ def cffconvert_validate(path: Path) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=120)
 
 
+@pytest.mark.processes
 def test_citation_cff_is_valid_cff_1_2_and_names_the_paper(tmp_path: Path) -> None:
     run = cffconvert_validate(ROOT / "CITATION.cff")
     assert run.returncode == 0, run.stdout + run.stderr
@@ -265,19 +265,16 @@ def colcon_results(ws: Path) -> tuple[dict[str, tuple[int, ...]], subprocess.Com
             RESULT_LINE.finditer(res.stdout)}, res
 
 
-def test_colcon_test_runs_lint_in_every_package(tmp_path: Path) -> None:
-    repo = tmp_path / "repo"
-    shutil.copytree(ROOT / "src", repo / "src",
-                    ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
-    shutil.copy(ROOT / "ruff.toml", repo / "ruff.toml")
-    ws = repo / "ros2_ws"
-    ws.mkdir()
-    (ws / "src").symlink_to(os.readlink(ROOT / "ros2_ws" / "src"))
-    for step in (("build",), ("test",)):
-        t0 = time.monotonic()
-        run = colcon(ws, *step)
-        print(f"\nPACKAGING-FIGURE: colcon {step[0]}: {time.monotonic() - t0:.1f} s wall")
-        assert run.returncode == 0, f"colcon {step[0]}:\n{run.stdout[-4000:]}{run.stderr[-4000:]}"
+@pytest.mark.processes
+def test_colcon_test_runs_lint_in_every_package(built_ws) -> None:
+    """`colcon test` in the built workspace (tests/conftest.py: built_ws) runs each package's
+    test/ (its unit tests and the lint) and passes."""
+    ws = built_ws.ws
+    print(f"\nPACKAGING-FIGURE: colcon build: {built_ws.build_wall:.1f} s wall")
+    t0 = time.monotonic()
+    run = colcon(ws, "test")
+    print(f"\nPACKAGING-FIGURE: colcon test: {time.monotonic() - t0:.1f} s wall")
+    assert run.returncode == 0, f"colcon test:\n{run.stdout[-4000:]}{run.stderr[-4000:]}"
     results, res = colcon_results(ws)
     assert set(results) == SUITE, res.stdout
     for pkg, (tests, errors, failures, skipped) in sorted(results.items()):
@@ -286,10 +283,13 @@ def test_colcon_test_runs_lint_in_every_package(tmp_path: Path) -> None:
 
     # the lint is the repository's ruff.toml: an unsorted import (rule I001, not in ruff's
     # defaults) in one package fails that package's `colcon test`
-    (repo / "src" / "auv_bringup" / "test" / "lint_probe.py").write_text(
-        "import sys\nimport os\n\nprint(os.sep, sys.argv)\n")
-    run = colcon(ws, "test", "--packages-select", "auv_bringup")
-    assert run.returncode == 0, run.stdout[-4000:] + run.stderr[-4000:]
-    results, res = colcon_results(ws)
-    assert results["auv_bringup"][2] >= 1, res.stdout
-    assert res.returncode != 0, res.stdout
+    probe = built_ws.repo / "src" / "auv_bringup" / "test" / "lint_probe.py"
+    probe.write_text("import sys\nimport os\n\nprint(os.sep, sys.argv)\n")
+    try:
+        run = colcon(ws, "test", "--packages-select", "auv_bringup")
+        assert run.returncode == 0, run.stdout[-4000:] + run.stderr[-4000:]
+        results, res = colcon_results(ws)
+        assert results["auv_bringup"][2] >= 1, res.stdout
+        assert res.returncode != 0, res.stdout
+    finally:
+        probe.unlink()

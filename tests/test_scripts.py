@@ -15,7 +15,6 @@ logs every resolution so a test can tell it was used. Every process goes through
 from __future__ import annotations
 
 import os
-import shutil
 import signal
 from pathlib import Path
 
@@ -23,6 +22,8 @@ import pytest
 
 from auv_evaluation.bag import read_bag
 from dds_helpers import CONFIG, PYTHON, ROOT, RUN_NODES, VENV_BIN, DdsRunner
+
+pytestmark = pytest.mark.processes  # every test here starts nodes or scripts
 
 RUN_STUDY = ROOT / "scripts" / "run_study.sh"
 SETUP_VENV = ROOT / "scripts" / "setup_venv.sh"
@@ -226,21 +227,6 @@ def test_foreign_pythonpath_does_not_change_what_venv_mode_imports(runner, tmp_p
 # ------------------------------------------------------------------ workspace mode
 
 
-@pytest.fixture(scope="module")
-def built_ws(tmp_path_factory) -> Path:
-    """scripts/build_ws.sh on a copy of the workspace (src as ros2_ws/src links it)."""
-    ws = tmp_path_factory.mktemp("ws")
-    shutil.copytree(ROOT / "src", ws / "src",
-                    ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
-    with DdsRunner(ws / "runner") as r:
-        p = r.start("build_ws", [BUILD_WS, ws])
-        assert r.wait(p, 900), f"build_ws.sh did not return\n{r.logs()}"
-        assert p.rc == 0, r.logs()
-        assert p.stdout().strip() == f"source {ws}/install/setup.bash", p.stdout()
-        assert "colcon build in" in p.stderr() and "venv's colcon" in p.stderr(), p.stderr()
-    return ws
-
-
 def workspace_run(runner: DdsRunner, tmp_path: Path, ws: Path, args: list[str]):
     log = write_standin_ros2(tmp_path / "bin")
     env = {"PATH": f"{tmp_path / 'bin'}{os.pathsep}{os.environ['PATH']}"}
@@ -249,16 +235,20 @@ def workspace_run(runner: DdsRunner, tmp_path: Path, ws: Path, args: list[str]):
 
 
 def test_built_and_sourced_workspace_runs_through_ros2_run(runner, tmp_path, built_ws):
+    """built_ws (tests/conftest.py) ran scripts/build_ws.sh; its `source` line is checked there."""
+    assert "colcon build in" in built_ws.stderr and "venv's colcon" in built_ws.stderr, \
+        built_ws.stderr
+    ws = built_ws.ws
     bag = tmp_path / "bag"
-    p, log = workspace_run(runner, tmp_path, built_ws, ["--duration", "1", "--record", str(bag)])
+    p, log = workspace_run(runner, tmp_path, ws, ["--duration", "1", "--record", str(bag)])
     assert runner.wait(p, 180), runner.logs()
     err = p.stderr()
     assert p.rc == 0, runner.logs()
     assert first_line(err) == (f"run_nodes.sh: workspace mode: ros2 run ({tmp_path}/bin/ros2), "
-                               f"packages from {built_ws}/install/auv_sim_node"), err
+                               f"packages from {ws}/install/auv_sim_node"), err
     assert "scenario done at t = 1.00 s" in err, err
     used = log.read_text().splitlines()
-    expected = {f"ros2 run {pkg} {exe} -> {built_ws}/install/{pkg}/lib/{pkg}/{exe}"
+    expected = {f"ros2 run {pkg} {exe} -> {ws}/install/{pkg}/lib/{pkg}/{exe}"
                 for pkg, exe in (("auv_sim_node", "sim_node"), ("auv_bag_tools", "recorder"),
                                  ("auv_los_guidance", "los_guidance_node"),
                                  ("auv_fsmc_controller", "fsmc_controller_node"),
@@ -270,7 +260,8 @@ def test_built_and_sourced_workspace_runs_through_ros2_run(runner, tmp_path, bui
 def test_ctrl_c_in_workspace_mode_stops_every_node(runner, tmp_path, built_ws):
     """SIGINT to the script's group (a terminal's Ctrl-C) stops the nodes behind ros2 run."""
     bag = tmp_path / "bag"
-    p, log = workspace_run(runner, tmp_path, built_ws, ["--duration", "1000", "--record", str(bag)])
+    p, log = workspace_run(runner, tmp_path, built_ws.ws,
+                           ["--duration", "1000", "--record", str(bag)])
     assert runner.wait_for_text(p, "subscribers matched; starting", 180), runner.logs()
     assert runner.wait_for_text(p, "receiving", 60), runner.logs()
     runner.signal(p, signal.SIGINT, group=True)
