@@ -78,6 +78,7 @@ def test_corrupt_bag_is_a_clear_error(good_bag: Path, tmp_path: Path) -> None:
     _assert_one_line_error(_evaluate(bag, tmp_path / "out"), str(bag))
 
 
+@pytest.mark.processes
 def test_not_a_bag_is_a_clear_error(tmp_path: Path) -> None:
     _assert_one_line_error(_evaluate(tmp_path / "nothing", tmp_path / "out"), "nothing")
 
@@ -162,6 +163,7 @@ def test_messages_with_another_layout_fall_back_to_rosbags(good_bag: Path, tmp_p
     assert fast.counts == ref.counts
 
 
+@pytest.mark.processes
 def test_recorder_rejects_an_unknown_wait_for_topic(tmp_path: Path) -> None:
     r = subprocess.run([str(BIN / "recorder"), "--out", str(tmp_path / "bag"), "--wait-for",
                         "/not/a/topic"], capture_output=True, text=True, timeout=60)

@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
@@ -24,6 +26,7 @@ def test_write_section_replaces_only_its_own_section(tmp_path):
     assert text.index("## A") < text.index("## B") < text.index("## C")
 
 
+@pytest.mark.processes
 def test_bench_quick_runs_every_section(tmp_path):
     md, raw = tmp_path / "bench.md", tmp_path / "bench.json"
     md.write_text("# Benchmarks\n\n## Campaign engine (issue 7)\n\nuntouched\n")

@@ -161,6 +161,7 @@ def reference_records(small_campaign):
     return execute(plan_chunks(small_campaign, chunk_size=6), workers=1, progress=False)
 
 
+@pytest.mark.processes
 def test_results_identical_for_chunking_and_workers(small_campaign, reference_records):
     assert len(reference_records) == 18  # 6 trials x 3 laws
     assert execute(plan_chunks(small_campaign, chunk_size=4), progress=False) \
@@ -169,6 +170,7 @@ def test_results_identical_for_chunking_and_workers(small_campaign, reference_re
         == reference_records
 
 
+@pytest.mark.processes
 def test_results_identical_on_dask_local_cluster(small_campaign, reference_records):
     from dask import distributed  # a test dependency: fail, never skip, when missing
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,

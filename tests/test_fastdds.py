@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 from devtools.processes import PYTHON, ProcessRunner
 
 CHILD = r'''
@@ -45,6 +47,7 @@ def _run(runner: ProcessRunner, mode: str, timeout: float) -> dict:
     return json.loads(p.stdout().strip().splitlines()[-1])
 
 
+@pytest.mark.processes
 def test_detached_listener_stops_graph_updates(tmp_path: Path) -> None:
     with ProcessRunner(tmp_path) as runner:
         control = _run(runner, "keep", 20.0)
@@ -114,6 +117,7 @@ print(json.dumps({"median": statistics.median(waits), "waits": waits}))
 '''
 
 
+@pytest.mark.processes
 def test_suite_profile_acknowledges_within_its_heartbeat(tmp_path: Path) -> None:
     """A writer under the suite's profile hears back within its 50 ms heartbeat; under Fast DDS's
     defaults (3 s) the same wait takes many times longer. Both are measured here, side by side."""

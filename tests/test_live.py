@@ -46,6 +46,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from bench.live import LAYOUT, layout_topics  # noqa: E402  (the layout's topics, shared)
 
+pytestmark = pytest.mark.processes  # every test here starts nodes or scripts
+
 
 def test_layout_shows_suite_topics_in_world_ned() -> None:
     from auv_common.ros_io import SUITE_TOPICS

@@ -5,7 +5,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import pytest
+
 from devtools.processes import DomainPool, ProcessRunner
+
+pytestmark = pytest.mark.processes  # every test here starts nodes or scripts
 
 
 def test_a_child_outliving_its_runner_keeps_the_domain_locked(tmp_path: Path) -> None:
