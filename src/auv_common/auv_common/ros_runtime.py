@@ -70,7 +70,11 @@ class SuiteNode(Node):
         self.get_logger().warning(text, throttle_duration_sec=1.0)
 
 
-TEARDOWN_WATCHDOG = 0.6  # s of DDS teardown (measured 12-27 ms, idle or loaded) to a forced exit
+# s of DDS teardown to a forced exit: a backstop for a stall (docs/reliability.md #9, #22). Under
+# the suite's own load (3 pytest-xdist workers on 2 cores) 209 teardowns took median 0.06 s, at
+# most 0.77 s; 0.6 s ended sound exits with code 1. Below run_nodes.sh's 3 s before a SIGKILL, so
+# a stall still prints its stacks.
+TEARDOWN_WATCHDOG = 2.5
 SPIN_TIMEOUT = 0.05  # s: a signal is seen within this (its handler runs between spins)
 WATCHDOG_ENV = "AUV_TEARDOWN_WATCHDOG"  # seconds, 0: off (to attach a debugger to a stall)
 EXECUTOR_ENV = "AUV_EXECUTOR"
