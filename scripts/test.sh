@@ -10,6 +10,9 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/scripts/setup_venv.sh" || exit 1
 source "$ROOT/scripts/ros_env.sh" || { echo "test.sh: cannot read scripts/ros_env.sh" >&2; exit 1; }
 auv_clean_env
+# Each node, script and pytest process of the suite would otherwise compile the packages' sources
+# anew where none is cached (a fresh clone): 0.2 s of CPU per node start (docs/reliability.md).
+unset PYTHONDONTWRITEBYTECODE
 [ "$AUV_CLEANED" = nothing ] || echo "test.sh: removed from the environment: $AUV_CLEANED" >&2
 cd "$ROOT" || exit 1
 TIER=()
