@@ -168,18 +168,33 @@ def test_config_arrays_validated_with_waypoint_index():
         pytest.approx(math.hypot(10.0, 1.0))
 
 
+def brute_force_nearest_s(path, x: float, z: float, coarse: np.ndarray,
+                          coarse_pts: np.ndarray) -> float:
+    """The nearest s on a 1 mm grid over the whole path, searched exhaustively: the distance
+    to P(s) changes by at most |ds| (s is arc length), so every s within 1 mm-grid reach of
+    the global minimum lies within one coarse step h of a coarse node no more than h farther
+    away than the nearest coarse node; those nodes' neighbourhoods are searched at 1 mm."""
+    h = coarse[1] - coarse[0]
+    d = np.hypot(coarse_pts[:, 0] - x, coarse_pts[:, 1] - z)
+    fine = np.unique(np.concatenate([
+        np.clip(s_i + np.arange(-h, h + 1e-4, 1e-3), 0.0, path.length)
+        for s_i in coarse[d <= d.min() + h]]))
+    pts = np.array([path.point(s)[:2] for s in fine])
+    return float(fine[np.argmin(np.hypot(pts[:, 0] - x, pts[:, 1] - z))])
+
+
 @pytest.mark.parametrize("path", MISSIONS, ids=repr)
 def test_nearest_s_matches_a_dense_brute_force_search(path):
     rng = np.random.default_rng(7)
-    dense = np.linspace(0.0, path.length, 200001)
-    pts = np.array([path.point(s)[:2] for s in dense])
+    coarse = np.linspace(0.0, path.length, 2001)
+    coarse_pts = np.array([path.point(s)[:2] for s in coarse])
     for _ in range(25):
         s_true = rng.uniform(0.0, path.length)
         p = path.point(s_true)
         off = rng.uniform(-2.0, 2.0)  # along the normal, closer than any arc's centre
         x = p.x_F - off * math.sin(p.nu_F)
         z = p.z_F - off * math.cos(p.nu_F)
-        brute = dense[np.argmin((pts[:, 0] - x) ** 2 + (pts[:, 1] - z) ** 2)]
+        brute = brute_force_nearest_s(path, x, z, coarse, coarse_pts)
         got = nearest_s(path, x, z, -10.0, path.length + 10.0)
         assert got == pytest.approx(brute, abs=2e-3)
         local = local_nearest_s(path, x, z, s_true + rng.uniform(-1.0, 1.0), 3.0)
