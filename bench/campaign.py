@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 import os
 import re
-import resource
 import shutil
 import subprocess
 import sys
@@ -62,23 +61,27 @@ class Worktree:
 
 def campaign_cli(env: dict[str, str] | None, *args: str) -> dict[str, float]:
     """Run ``auv-campaign`` (as python -m) with ``args``: wall s, the CLI's engine figures
-    and the peak RSS [MB] of its process tree."""
+    and the peak RSS [MB] of the largest process of its tree (``wait4`` of this run: the
+    command and the workers it reaped)."""
     with tempfile.TemporaryDirectory(prefix="auv-bench-camp-") as out:
-        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-        t0 = time.perf_counter()
-        run = subprocess.run([sys.executable, "-m", "auv_campaign.cli", str(EXAMPLE), *args,
-                              "--no-progress", "--out", out], cwd=ROOT, env=env,
-                             capture_output=True, text=True, timeout=3600)
-        wall = time.perf_counter() - t0
-        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    if run.returncode != 0:
-        raise RuntimeError(f"auv-campaign {' '.join(args)}: exit {run.returncode}\n"
-                           f"{run.stderr[-3000:]}")
-    m = RATE.search(run.stdout)
+        logs = Path(out) / "stdout", Path(out) / "stderr"
+        with logs[0].open("w") as stdout, logs[1].open("w") as stderr:
+            t0 = time.perf_counter()
+            proc = subprocess.Popen([sys.executable, "-m", "auv_campaign.cli", str(EXAMPLE),
+                                     *args, "--no-progress", "--out", str(Path(out) / "res")],
+                                    cwd=ROOT, env=env, stdout=stdout, stderr=stderr)
+            _, status, usage = os.wait4(proc.pid, 0)
+            wall = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        text, err = logs[0].read_text(), logs[1].read_text()
+    if proc.returncode != 0:
+        raise RuntimeError(f"auv-campaign {' '.join(args)}: exit {proc.returncode}\n"
+                           f"{err[-3000:]}")
+    m = RATE.search(text)
     if m is None:
-        raise RuntimeError(f"no engine figures in the output:\n{run.stdout[-2000:]}")
+        raise RuntimeError(f"no engine figures in the output:\n{text[-2000:]}")
     return {"wall_s": wall, "runs": float(m[1]), "engine_s": float(m[2]),
-            "us_per_trial_step": float(m[3]), "peak_mb": max(peak, before) / 1024.0}
+            "us_per_trial_step": float(m[3]), "peak_mb": usage.ru_maxrss / 1024.0}
 
 
 FULL = ("--trials", "10000", "--law", "all", "--workers", "2")
@@ -112,6 +115,26 @@ def per_trial_step(base_env: dict[str, str], log: Any) -> dict[str, dict[int, fl
             out[name][n] = res["us_per_trial_step"]
             log(f"  {name}, {n} trials x {duration:g} s: {res['us_per_trial_step']:.3f} "
                 "µs per trial-step")
+    return out
+
+
+def offline_walls(base_env: dict[str, str], repeats: int, log: Any) -> dict[str, list[float]]:
+    """Wall s of ``auv-offline`` (the paper scenario, fsmc, 100 s: process start, imports, the
+    loaded engine, the run, the JSON) for both trees, alternating."""
+    out: dict[str, list[float]] = {"baseline": [], "this": []}
+    order = (("baseline", base_env), ("this", None))
+    for r in range(repeats):
+        for name, env in order if r % 2 == 0 else order[::-1]:
+            t0 = time.perf_counter()
+            run = subprocess.run([sys.executable, "-m", "auv_evaluation.offline", "--law",
+                                  "fsmc"], cwd=ROOT, env=env, capture_output=True, text=True,
+                                 timeout=600)
+            wall = time.perf_counter() - t0
+            if run.returncode != 0:
+                raise RuntimeError(f"auv-offline ({name}): exit {run.returncode}\n"
+                                   f"{run.stderr[-3000:]}")
+            out[name].append(wall)
+            log(f"  {name}: auv-offline --law fsmc {wall:.2f} s")
     return out
 
 

@@ -8,6 +8,8 @@ Runs, on this machine and in one run (bench/campaign.py):
   engine: a git worktree of it, run with this venv) and for this tree, alternating;
 - the engines' own µs per trial-step at 100, 1000 and 10 000 trials (one process);
 - the floor: the operations and ``math`` calls one trial-step makes times their cost here;
+- each node's start to its first published message (bench/node_start.py) and the wall time
+  of ``auv-offline --law fsmc``, both trees alternating;
 
 then prints the figures and, with ``--write``, replaces the section "## Campaign engine" of
 docs/benchmarks.md (the rest of the file is left alone).
@@ -23,13 +25,15 @@ import datetime as dt
 import platform
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # bench/ is not an installed package
 
 from bench import campaign as cb  # noqa: E402
-from bench.common import cpu_model, median, write_section  # noqa: E402
+from bench import node_start  # noqa: E402
+from bench.common import CONFIG, cpu_model, median, write_section  # noqa: E402
 
 HEADING = "## Campaign engine (issue 21)"
 
@@ -39,6 +43,8 @@ def main() -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--baseline", default="45b0f3d", help="commit of the engine to compare")
     ap.add_argument("--repeats", type=int, default=2, help="runs of the full command, each")
+    ap.add_argument("--start-repeats", type=int, default=5,
+                    help="node starts and auv-offline runs per node and tree")
     ap.add_argument("--write", type=Path, default=None, help="docs/benchmarks.md to update")
     args = ap.parse_args()
     log = lambda text: print(text, flush=True)  # noqa: E731
@@ -54,6 +60,14 @@ def main() -> int:
         full = cb.full_command(env, args.repeats, log)
         log("== µs per trial-step, one process, all laws")
         rates = cb.per_trial_step(env, log)
+        log("== node start to first message")
+        with tempfile.TemporaryDirectory(prefix="auv_bench_start_") as tmp:
+            trees = {"baseline": (base.dir / CONFIG.relative_to(ROOT), env),
+                     "this": (CONFIG, None)}
+            starts = node_start.compare(Path(tmp), trees, [base.dir / "src", ROOT / "src"],
+                                        args.start_repeats, log)
+        log("== auv-offline")
+        offline = cb.offline_walls(env, args.start_repeats, log)
     walls = {k: median([r["wall_s"] for r in v]) for k, v in full.items()}
     ratio = walls["baseline"] / walls["this"]
     lines += ["| `auv-campaign examples/robustness.yaml --trials 10000 --law all --workers 2` "
@@ -87,6 +101,18 @@ def main() -> int:
                      f"{cb.measured_ns(law):.0f} |")
     lines += ["", "Costs [ns]: " + ", ".join(f"{k} {v:.2f}" for k, v in sorted(costs.items()))
               + ".", ""]
+    lines += ["Start-up (medians of "
+              f"{args.start_repeats}, alternating; bench/node_start.py says what is timed):", "",
+              "| | baseline [s] | this tree [s] | this − baseline [s] |", "|:---|---:|---:|---:|"]
+    for exe in node_start.NODES:
+        b, t = median(starts["baseline"][exe]), median(starts["this"][exe])
+        lines.append(f"| {exe}: start to first published message | {b:.3f} | {t:.3f} | "
+                     f"{t - b:+.3f} |")
+    b, t = median(offline["baseline"]), median(offline["this"])
+    lines += [f"| `auv-offline --law fsmc` (100 s run), wall | {b:.3f} | {t:.3f} | {t - b:+.3f} |",
+              "", "All start-up samples [s]: " + "; ".join(
+                  f"{name} {exe} " + ", ".join(f"{v:.2f}" for v in vals)
+                  for name, per in starts.items() for exe, vals in per.items()) + ".", ""]
     text = "\n".join(lines)
     print("\n" + text)
     if args.write:
