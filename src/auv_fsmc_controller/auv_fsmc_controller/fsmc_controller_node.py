@@ -16,6 +16,7 @@ from rclpy.clock import Clock, ClockType
 
 from auv_common import ros_io
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from auv_fsmc_controller import inputs
 from auv_fsmc_controller.controller import controller_from_config
 
 PARAMS = ("controller", "fuzzy", "nominal", "guidance.gamma", "sim.mode")
@@ -31,8 +32,7 @@ class FsmcControllerNode(SuiteNode):
                                                 ros_io.QOS_PUBLISH)
         self.pub_gains = self.create_publisher(ros_io.Vector3Stamped, ros_io.TOPIC_GAINS,
                                                ros_io.QOS_PUBLISH)
-        self.pending: dict[int, dict[str, object]] = {}
-        self.last_t_ns = -1
+        self.inputs = inputs.StampedInputs(PARTS, ros_io.TOPIC_STATE)
         self.last_wrench: ros_io.WrenchStamped | None = None
         self.wrench_out = ros_io.wrench_msg(0, 0.0, 0.0)  # filled in place each step
         self.gains_out = ros_io.gains_msg(0, 0.0, 0.0, False, False)
@@ -57,18 +57,14 @@ class FsmcControllerNode(SuiteNode):
         if topic == ros_io.TOPIC_STATE:
             self.last_state_wall = time.monotonic()
             self.stale = False
-        if t_ns <= self.last_t_ns:
-            if t_ns == self.last_t_ns and topic == ros_io.TOPIC_STATE and self.last_wrench:
-                self.pub_wrench.publish(self.last_wrench)  # re-published state: same answer
-            return
-        parts = self.pending.setdefault(t_ns, {})
-        parts[topic] = msg
-        if len(parts) < len(PARTS):
-            return
-        for old in [k for k in self.pending if k <= t_ns]:
-            del self.pending[old]
-        self.last_t_ns = t_ns
-        self.compute(t_ns, parts)
+        offer = self.inputs.offer(topic, t_ns, msg)
+        if offer.kind == inputs.COMPLETE:
+            self.compute(t_ns, offer.parts)
+        elif offer.kind == inputs.REPEAT and self.last_wrench:
+            self.pub_wrench.publish(self.last_wrench)  # re-published state: same answer
+        elif offer.kind == inputs.DUPLICATE and offer.kept != msg:
+            self.reject(f"{topic} stamped {t_ns} ns came again with other values: the first "
+                        "kept")
 
     def compute(self, t_ns: int, parts: dict[str, object]) -> None:
         state = ros_io.state_from_msg(parts[ros_io.TOPIC_STATE])
@@ -95,7 +91,7 @@ class FsmcControllerNode(SuiteNode):
         if not self.stale:
             self.stale = True
             self.reject(f"no state for {self.state_timeout} s: zero wrench")
-        self.publish_zero(max(self.last_t_ns, 0))
+        self.publish_zero(max(self.inputs.last_t_ns, 0))
 
 
 def main(args: list[str] | None = None) -> int:
