@@ -207,10 +207,13 @@ def test_a_republished_state_after_a_zero_wrench_gets_that_zero_wrench(runner):
 
 
 def test_out_of_order_state_is_dropped_by_guidance(runner, tmp_path):
+    """Lockstep, so that the run does not depend on this machine's speed: in realtime at 2x
+    a loaded machine lagged the loop 90 ms (18 steps) and the vehicle left its envelope
+    (docs/reliability.md #23). Guidance's check of the stamp is the same in both modes."""
     src = INJECTOR.replace("    pub_s.publish(m)",
                            "    pub_s.publish(ros_io.state_msg(t_ns - 500_000_000, [1.0] * 6))")
     assert src != INJECTOR
-    params = {"sim.mode": "realtime", "sim.real_time_factor": 2.0, "scenario.duration": 5.0}
+    params = {"scenario.duration": 5.0}
     bag = tmp_path / "bag"
     # no --wait-for: the injector counts the recorder among the state readers it waits for
     rec = runner.node("recorder", params, pre_args=["--out", str(bag)])

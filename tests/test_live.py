@@ -452,7 +452,13 @@ def test_a_client_that_never_reads_does_not_stall_the_run(runner: DdsRunner) -> 
         final_ns = round(duration / 0.01) * 10_000_000  # the last step's stamp (sim.dt 0.01)
         stamps = [cdr_header_stamp_ns(p) for p in frames_until_stamp(reader, sub, final_ns,
                                                                       runner)]
-        assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps)
+        # in order; the one repeated stamp allowed is the first state's, as often as the sim
+        # re-sent it while the loop was still matching (docs/reliability.md #21, #24)
+        resent = re.search(r"and (\d+) re-sends of its state", procs[2].stderr())
+        repeats_of_first = max(stamps.count(0) - 1, 0)
+        assert stamps == sorted(stamps), stamps[:20]
+        assert len(set(stamps)) == len(stamps) - repeats_of_first, stamps[:20]
+        assert repeats_of_first <= (int(resent[1]) if resent else 0), procs[2].stderr()
         assert frozen.error is None and reader.error is None, (frozen.error, reader.error)
     finally:
         frozen.close()
