@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.linalg import expm
 
@@ -286,9 +286,18 @@ gains_st = dict(k1=st.floats(0.1, 5.0), k2=st.floats(0.1, 10.0), dz=st.floats(1.
                 gamma=st.one_of(st.just(1.0), st.floats(0.05, 5.0)))
 
 
+def _v1_dot_fd(f, X0, dz, gamma, h):
+    """dV1/dt at X0 by Richardson-extrapolated central differences, O(h^4)."""
+    def central(h):
+        return (_v1(_rk4(f, X0, h), dz, gamma) - _v1(_rk4(f, X0, -h), dz, gamma)) / (2 * h)
+    return (4.0 * central(0.5 * h) - central(h)) / 3.0
+
+
 @settings(max_examples=300, deadline=None)
 @given(x_e=st.floats(-20.0, 20.0), z_e=st.floats(-20.0, 20.0), nu_e=st.floats(-1.3, 1.3),
        U=st.floats(0.3, 3.0), kappa=st.floats(-0.05, 0.05), **gains_st)
+# a plain central difference at h = 1e-4 missed this one by its O(h^2) error (1.0e-5 relative)
+@example(x_e=0.0, z_e=1.0, nu_e=0.0, U=3.0, kappa=0.0, k1=1.0, k2=8.0, dz=25.0, gamma=5.0)
 def test_v1_decreases_along_error_dynamics(x_e, z_e, nu_e, U, kappa, k1, k2, dz, gamma):
     """dV1/dt of eq. (15) (generalised by gamma) <= 0 and equals a FD along eq. (10)+(14)."""
     f = lambda X: _error_rhs(X, U, kappa, k1, k2, dz, gamma)  # noqa: E731
@@ -296,8 +305,7 @@ def test_v1_decreases_along_error_dynamics(x_e, z_e, nu_e, U, kappa, k1, k2, dz,
     sigma = nu_e - math.atan(z_e / dz)
     analytic = _v1_dot_analytic(x_e, z_e, sigma, U, k1, k2, dz, gamma)
     assert analytic <= 0.0
-    h = 1e-4
-    fd = (_v1(_rk4(f, X0, h), dz, gamma) - _v1(_rk4(f, X0, -h), dz, gamma)) / (2 * h)
+    fd = _v1_dot_fd(f, X0, dz, gamma, h=1e-4)
     scale = abs(analytic) + _v1(X0, dz, gamma) * 1e-6 + 1e-9
     assert fd == pytest.approx(analytic, abs=1e-5 * scale)
     # and over a finite horizon V1 never increases
