@@ -320,9 +320,12 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     assert at, f"the evaluator did not report the outage at {waits[0]}: {m['stalls']}"
     t_stall, wall = at[0]
     assert wall >= outage - 0.1, (m["stalls"], outage)  # nothing moved while it was dead
-    # and by the bag's: the killed node's last recorded message is the step before the stall,
-    # or the one before that when SIGKILL landed between its copy to the sim and the
-    # recorder's (the sim stepped on that message, the bag lacks it)
+    # and by the bag's: the killed node's recorded messages are every step from the start up
+    # to some t_last before the stall, with no hole; the steps after t_last are the samples
+    # that reached the sim but not yet the recorder when SIGKILL landed. How many that is
+    # depends on how far the recorder's delivery trails the sim's, i.e. on this machine's
+    # load, not on the suite (docs/reliability.md #15, #25: 13 steps, 1.4 ms of wall time,
+    # in a fresh clone with both cores busy); the evaluator reports them as one gap.
     dt = 0.01
     contents = read_bag(bag)
     own = (["/cmd/wrench", "/controller/gains"] if victim == "fsmc_controller_node" else
@@ -334,7 +337,10 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     complete = set.intersection(*(set(contents.rows[t]) for t in needed))
     t_last = max(k for k in complete if k * 1e-9 < t_stall - dt / 2) * 1e-9
     steps_back = round((t_stall - t_last) / dt)
-    assert steps_back in (1, 2), (m["stalls"], t_last)
+    before = {k // 10_000_000 for k in complete if k <= round(t_last * 1e9)}
+    assert before == set(range(round(t_last / dt) + 1)), (
+        f"the killed node's messages have holes before its last one at {t_last}: "
+        f"{sorted(set(range(round(t_last / dt) + 1)) - before)[:12]}")
     # lockstep skips no step: every state is in the bag, and no message of a node that was not
     # killed is missing. The victim's topics can lack the killed node's last message and the
     # restarted node's first ones: a writer's history (1000 samples) reaches a recorder that
@@ -344,7 +350,7 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     assert missing_steps(contents, n, ["/auv/state"]) == {}, "lockstep skipped a step"
     lost = missing_steps(contents, n, set(contents.rows) - set(own))
     assert lost == {}, f"messages of nodes that were not killed are missing: {lost}"
-    if steps_back == 2 or m["gaps"]:
+    if steps_back >= 2 or m["gaps"]:
         assert len(m["gaps"]) == 1 and m["gaps"][0][0] == pytest.approx(t_last), m["gaps"]
     # the resumed run follows the undisturbed in-process run of the same config
     from auv_common.config import default_config_path, load_params_file
