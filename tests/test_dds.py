@@ -9,6 +9,7 @@ made once per session (``lockstep_bags``).
 from __future__ import annotations
 
 import os
+import re
 import signal
 import time
 
@@ -237,6 +238,32 @@ def test_bag_message_counts_and_mcap_readback(lockstep_bags):
 
 
 # ------------------------------------------------------------------ realtime
+
+
+def test_realtime_sim_catches_up_the_steps_a_stall_of_its_process_cost(runner):
+    """A stopped sim process owes the steps of its stall when it resumes (rcl's timer skips
+    the periods it missed): it takes them on its next ticks, so sim time keeps up with the
+    wall clock (docs/reliability.md #26). The stall is ours (SIGSTOP), its length measured."""
+    duration, dt = 4.0, 0.01
+    params = {"sim.mode": "realtime", "sim.real_time_factor": 1.0,
+              "scenario.duration": duration}
+    gui = runner.node("los_guidance_node", params)
+    ctl = runner.node("fsmc_controller_node", params)
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 2})
+    probe = runner.probe_clock(1.0, 60.0)
+    assert runner.wait(probe, 60.0) and probe.rc == 0, runner.logs()
+    t0 = time.monotonic()
+    os.kill(sim.pid, signal.SIGSTOP)
+    time.sleep(0.4)  # the stall we inject, not a window we wait for
+    os.kill(sim.pid, signal.SIGCONT)
+    stalled = time.monotonic() - t0
+    assert runner.wait(sim, 60.0) and sim.rc == 0, runner.logs()
+    runner.stop([gui, ctl])
+    done = [line for line in sim.stderr().splitlines() if "scenario done" in line]
+    assert done and f"t = {duration:.2f} s" in done[0], runner.logs([sim])
+    caught = re.search(r"(\d+) late steps caught up", done[0])
+    assert caught, done[0]
+    assert int(caught.group(1)) >= int(stalled / dt) - 1, (done[0], stalled)
 
 
 def test_realtime_mode_tracks_wall_clock(runner):

@@ -22,6 +22,7 @@ from auv_common import events, ros_io
 from auv_common.exits import Exit
 from auv_common.paths import path_end, path_from_config
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from auv_sim_node.pacing import WallPacer
 from auv_sim_node.plant import plant_from_config
 
 PARAMS = ("scenario", "sim", "plant", "disturbance", "initial", "path",
@@ -75,8 +76,8 @@ class SimNode(SuiteNode):
         if self.mode == "lockstep":
             self.create_timer(0.02, self.on_watchdog, clock=steady)
         else:
-            period = cfg["sim.dt"] / cfg["sim.real_time_factor"]
-            self.create_timer(period, self.on_tick, clock=steady)
+            self.pacer = WallPacer(cfg["sim.dt"], cfg["sim.real_time_factor"])
+            self.create_timer(self.pacer.period, self.on_tick, clock=steady)
         self.status(ros_io.STATUS_RUNNING)
         self.get_logger().info(
             f"{self.mode}: {self.n_steps} steps of {cfg['sim.dt']} s; "
@@ -92,6 +93,8 @@ class SimNode(SuiteNode):
             elif time.monotonic() - self.matched_at >= MATCH_SETTLE:
                 self.started = True  # discovery is asymmetric: the readers have matched us too
                 self.started_wall = time.monotonic()
+                if self.mode == "realtime":
+                    self.pacer.begin(self.started_wall)  # step 0 is due now
                 self.get_logger().info("subscribers matched; starting")
         return self.started
 
@@ -140,9 +143,11 @@ class SimNode(SuiteNode):
         elif self.plant.k >= self.n_steps:
             self.publish_state()
             t, wall = self.t_ns() * 1e-9, time.monotonic() - self.started_wall
+            late = (f"; {self.pacer.caught_up} late steps caught up"
+                    if self.mode == "realtime" else "")
             self.get_logger().info(f"scenario done at t = {t:.2f} s in {wall:.2f} s wall "
                                    f"({t / wall:.2f}x real time; "
-                                   f"{self.rejected} wrenches rejected)")
+                                   f"{self.rejected} wrenches rejected{late})")
             self.status(ros_io.STATUS_DONE)
             self.finish(Exit.OK)
 
@@ -257,15 +262,17 @@ class SimNode(SuiteNode):
             self.try_advance()
 
     def on_tick(self) -> None:
-        if self.finished:
+        """Realtime: take the steps the wall clock says are due (a late tick catches up)."""
+        if self.finished or not self.ready():
             return
-        if not self.ready():
-            return
-        if self.target_s is not None:  # realtime mission: the target reached the end
-            self.complete(self.target_s)
-            return
-        self.publish_state()
-        self.advance(*self.tau)
+        for _ in range(self.pacer.due(time.monotonic())):
+            if self.finished:
+                return
+            if self.target_s is not None:  # realtime mission: the target reached the end
+                self.complete(self.target_s)
+                return
+            self.publish_state()
+            self.advance(*self.tau)
 
 
 def main(args: list[str] | None = None) -> int:
