@@ -200,9 +200,7 @@ def test_bag_message_counts_and_mcap_readback(lockstep_bags):
     run = lockstep_bags.get("fsmc", duration)
     n = expected_messages(duration)
     contents = read_bag(run.bag)
-    wrong = {t: contents.counts.get(t) for t in COUNTED_TOPICS if contents.counts.get(t) != n}
-    assert not wrong, (f"expected {n} messages on each topic, got {wrong}: "
-                       f"{missing_steps(contents, n, COUNTED_TOPICS)}\n{run.logs}")
+    _check_counts(contents, n, run.logs)
     assert contents.status == ["running", "done"], contents.status
     assert contents.events == [], contents.events
     for topic in (STATE_TOPIC, WRENCH_TOPIC, *GUIDANCE_TOPICS):
@@ -350,12 +348,27 @@ def test_long_run_converges_and_sigint_stops_all(runner):
 # ------------------------------------------------------------------ run_nodes.sh
 
 
+def _check_counts(contents, n: int, logs: str) -> None:
+    """n steps on every loop topic, and no more messages than steps but the sim's logged
+    re-sends of its first state (docs/reliability.md #21, #27)."""
+    resent = re.search(r"and (\d+) re-sends of its state", logs)
+    extra = int(resent.group(1)) if resent else 0
+    stamped = [t for t in COUNTED_TOPICS if t != CLOCK_TOPIC]  # /clock has no header
+    missing = missing_steps(contents, n, stamped)
+    wrong = {t: contents.counts.get(t) for t in COUNTED_TOPICS
+             if not n <= (contents.counts.get(t) or 0) <= n + extra}
+    assert not wrong and not missing, (
+        f"expected {n} messages per topic (+ at most {extra} re-sends of the first state): "
+        f"{wrong}: {missing}\n{logs}")
+
+
 def _check_complete_bag(bag, duration: float, logs: str = "") -> None:
+    """Every step on every loop topic, and no more messages than steps but the sim's logged
+    re-sends of its first state: it re-sends it until the loop answers (docs/reliability.md
+    #21), and guidance answers each re-send (#27)."""
     contents = read_bag(bag)
     n = expected_messages(duration)
-    wrong = {t: contents.counts.get(t) for t in COUNTED_TOPICS if contents.counts.get(t) != n}
-    assert not wrong, (f"expected {n} messages per topic: {wrong}: "
-                       f"{missing_steps(contents, n, COUNTED_TOPICS)}\n{logs}")
+    _check_counts(contents, n, logs)
     assert contents.status == ["running", "done"]
     traj = trajectory(contents)
     assert len(traj["t"]) == n and abs(traj["t"][-1] - duration) < 1e-9
