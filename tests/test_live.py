@@ -225,7 +225,7 @@ def test_live_view_of_a_lockstep_run(runner: DdsRunner, tmp_path) -> None:
         from auv_common.ros_io import SUITE_TOPICS
         sub = client.subscribe([STATE_TOPIC], expect=len(SUITE_TOPICS))[STATE_TOPIC]
         # recorder, scene_node and (once the client's subscription reached it) the bridge
-        lockstep(runner, params, extra_subscribers=3)
+        _gui, _ctl, sim = lockstep(runner, params, extra_subscribers=3)
         assert runner.wait(rec, 30.0) and rec.rc == 0, runner.logs()
         states, got = frames_until_last_state(client, sub, bag, runner)
     finally:
@@ -252,7 +252,14 @@ def test_live_view_of_a_lockstep_run(runner: DdsRunner, tmp_path) -> None:
     in_bag = read_mcap(bag)[STATE_TOPIC]
     assert [stamp_ns(m) for m in decoded] == [stamp_ns(m) for _t, m in in_bag]
     assert [odom_state(m) for m in decoded] == [odom_state(m) for _t, m in in_bag]
-    assert len(decoded) == round(duration / cfg["sim.dt"]) + 1
+    # every step once; more only as the re-sends of the first state the sim logged (#21, #27)
+    n = round(duration / cfg["sim.dt"]) + 1
+    stamps = [stamp_ns(m) for m in decoded]
+    assert sorted(set(stamps)) == [k * round(cfg["sim.dt"] * 1e9) for k in range(n)]
+    resent = re.search(r"and (\d+) re-sends of its state", sim.stderr())
+    extra = len(stamps) - n
+    assert extra == stamps.count(0) - 1 and extra <= (int(resent.group(1)) if resent else 0), (
+        extra, sim.stderr())
     log_times = [t for s, t, _p in client.frames]
     assert log_times == sorted(log_times) and log_times[0] > 1e18  # ns since the epoch
 
@@ -405,10 +412,14 @@ def test_capped_view_is_a_subset_of_the_bag_at_most_max_rate(runner: DdsRunner,
     assert client.error is None, client.error
     assert bridge.running, runner.logs()
 
-    position = {p: i for i, p in enumerate(states)}  # payloads are unique (stamps differ)
+    # payloads are unique (stamps differ) but for the sim's re-sends of its first state
+    # (docs/reliability.md #21, #27), which are the same bytes: the client may get several
+    unique = list(dict.fromkeys(states))
+    position = {p: i for i, p in enumerate(unique)}
     assert all(p in position for p in got), "a frame that is not a state of the bag"
     order = [position[p] for p in got]
-    assert order == sorted(set(order)) and order[-1] == len(states) - 1
+    assert all(a < b or a == b == 0 for a, b in zip(order, order[1:])), order
+    assert order[-1] == len(unique) - 1
     stamps = [t for s, t, _p in client.frames if s == subs[STATE_TOPIC]]
     period = round(1e9 / max_rate)
     gaps = [b - a for a, b in zip(stamps, stamps[1:])]
@@ -417,7 +428,7 @@ def test_capped_view_is_a_subset_of_the_bag_at_most_max_rate(runner: DdsRunner,
     print(f"\nLIVE-CAP: {len(got)} of {len(states)} states at {offered:.0f}/s offered, "
           f"min gap {min(gaps) / 1e6:.1f} ms")
     if offered > 2 * max_rate:  # a loop faster than the cap had states dropped
-        assert len(got) < len(states), (len(got), len(states), offered)
+        assert len(set(got)) < len(unique), (len(got), len(states), offered)
     assert [p for s, _t, p in client.frames if s == subs[TOPIC_STATUS]] == statuses
 
 
