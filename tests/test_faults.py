@@ -157,6 +157,56 @@ def test_nan_messages_never_reach_the_actuators(runner, tmp_path):
     assert np.isfinite(s_e).all() and s_e[-1] < s_e[0], "the loop lost the path"
 
 
+WRENCH_INJECTOR = r"""
+import math, sys, time
+import rclpy
+from auv_common import ros_io
+rclpy.init()
+node = rclpy.create_node('wrench_injector')
+pub = node.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, ros_io.QOS_PUBLISH)
+sent = [0]
+def on_state(msg):  # every state answered: a finite wrench, then every 10th step a NaN one
+    t_ns = ros_io.stamp_ns(msg.header.stamp)
+    k = t_ns // 10_000_000
+    bad = k % 10 == 5
+    pub.publish(ros_io.wrench_msg(t_ns, float('nan') if bad else 50.0, 0.0))
+    sent[0] += bad
+node.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, on_state, ros_io.QOS_RELIABLE)
+status = ['']
+node.create_subscription(ros_io.String, ros_io.TOPIC_STATUS,
+                         lambda m: status.__setitem__(0, m.data), ros_io.QOS_LATCHED)
+end = time.monotonic() + float(sys.argv[1])
+while time.monotonic() < end and status[0] in ('', 'running'):
+    rclpy.spin_once(node, timeout_sec=0.05)
+print(f'injected {sent[0]}')
+"""
+
+
+def test_realtime_sim_holds_zero_for_a_non_finite_wrench(runner, tmp_path):
+    """Realtime, no closed loop (a publisher answers each state with a constant surge force,
+    NaN every tenth step): the sim integrates zero until the next good wrench, so every
+    state stays finite and the vehicle only ever speeds up by the good wrenches."""
+    params = {"sim.mode": "realtime", "sim.real_time_factor": 1.0, "scenario.duration": 3.0}
+    bag = tmp_path / "bag"
+    rec = runner.node("recorder", params, pre_args=["--out", str(bag)])
+    inj = runner.start("wrench_injector", [PYTHON, "-c", WRENCH_INJECTOR, "60"])
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 2})  # injector, recorder
+    assert runner.wait(sim, 60) and sim.rc == 0, runner.logs()
+    assert runner.wait([rec, inj], 15), runner.logs()
+    assert int(inj.stdout().split()[-1]) >= 1, inj.stdout()
+    contents = read_bag(bag, require=False)  # no guidance in this run
+    states = np.array(list(contents.rows["/auv/state"].values()))
+    assert len(states) > 10 and np.isfinite(states).all(), "the sim integrated a NaN wrench"
+    # (x, z, theta, u, w, q) in stamp order: u gains at most what 50 N gives in one step; a
+    # NaN passed on to the plant's clip would have been the 5000 N limit, 100 times that
+    u = np.array([v for _k, v in sorted(contents.rows["/auv/state"].items())])[:, 3]
+    from auv_common.config import paper_config
+    cfg = paper_config()
+    assert np.diff(u).max() <= 0.01 * 50.0 / cfg["plant.m11"] * 1.01, np.diff(u).max()
+    assert "sim_node: non-finite wrench" in "\n".join(contents.events)
+    assert "held at zero" in sim.stderr(), runner.logs([sim])
+
+
 REPUBLISHER = r"""
 import json, math, time
 import rclpy
