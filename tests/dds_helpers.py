@@ -9,6 +9,7 @@ check that nothing a script started outlives it.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Mapping
@@ -131,6 +132,13 @@ def read_mcap(bag: Path) -> dict[str, list[tuple[int, object]]]:
         for _schema, channel, message, decoded in reader.iter_decoded_messages():
             out.setdefault(channel.topic, []).append((message.log_time, decoded))
     return out
+
+
+def logged_resends(log: str) -> int:
+    """How often the sim re-sent its first state before the loop answered it, by its own log
+    line (docs/reliability.md #21); 0 when it did not."""
+    m = re.search(r"and (\d+) re-sends of its state", log)
+    return int(m.group(1)) if m else 0
 
 
 def missing_steps(contents, n: int, topics: Iterable[str], dt_ns: int = 10_000_000

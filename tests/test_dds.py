@@ -30,6 +30,7 @@ from dds_helpers import (
     STATE_TOPIC,
     WRENCH_TOPIC,
     DdsRunner,
+    logged_resends,
     missing_steps,
     odom_state,
     read_mcap,
@@ -351,8 +352,7 @@ def test_long_run_converges_and_sigint_stops_all(runner):
 def _check_counts(contents, n: int, logs: str) -> None:
     """n steps on every loop topic, and no more messages than steps but the sim's logged
     re-sends of its first state (docs/reliability.md #21, #27)."""
-    resent = re.search(r"and (\d+) re-sends of its state", logs)
-    extra = int(resent.group(1)) if resent else 0
+    extra = logged_resends(logs)
     stamped = [t for t in COUNTED_TOPICS if t != CLOCK_TOPIC]  # /clock has no header
     missing = missing_steps(contents, n, stamped)
     wrong = {t: contents.counts.get(t) for t in COUNTED_TOPICS

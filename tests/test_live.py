@@ -31,6 +31,7 @@ from dds_helpers import (
     SCENE_TOPICS,
     STATE_TOPIC,
     DdsRunner,
+    logged_resends,
     mcap_file,
     odom_state,
     read_mcap,
@@ -256,9 +257,8 @@ def test_live_view_of_a_lockstep_run(runner: DdsRunner, tmp_path) -> None:
     n = round(duration / cfg["sim.dt"]) + 1
     stamps = [stamp_ns(m) for m in decoded]
     assert sorted(set(stamps)) == [k * round(cfg["sim.dt"] * 1e9) for k in range(n)]
-    resent = re.search(r"and (\d+) re-sends of its state", sim.stderr())
     extra = len(stamps) - n
-    assert extra == stamps.count(0) - 1 and extra <= (int(resent.group(1)) if resent else 0), (
+    assert extra == stamps.count(0) - 1 and extra <= logged_resends(sim.stderr()), (
         extra, sim.stderr())
     log_times = [t for s, t, _p in client.frames]
     assert log_times == sorted(log_times) and log_times[0] > 1e18  # ns since the epoch
@@ -465,11 +465,10 @@ def test_a_client_that_never_reads_does_not_stall_the_run(runner: DdsRunner) -> 
                                                                       runner)]
         # in order; the one repeated stamp allowed is the first state's, as often as the sim
         # re-sent it while the loop was still matching (docs/reliability.md #21, #24)
-        resent = re.search(r"and (\d+) re-sends of its state", procs[2].stderr())
         repeats_of_first = max(stamps.count(0) - 1, 0)
         assert stamps == sorted(stamps), stamps[:20]
         assert len(set(stamps)) == len(stamps) - repeats_of_first, stamps[:20]
-        assert repeats_of_first <= (int(resent[1]) if resent else 0), procs[2].stderr()
+        assert repeats_of_first <= logged_resends(procs[2].stderr()), procs[2].stderr()
         assert frozen.error is None and reader.error is None, (frozen.error, reader.error)
     finally:
         frozen.close()
