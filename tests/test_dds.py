@@ -263,6 +263,7 @@ def test_realtime_sim_catches_up_the_steps_a_stall_of_its_process_cost(runner):
     caught = re.search(r"(\d+) late steps caught up", done[0])
     assert caught, done[0]
     assert int(caught.group(1)) >= int(stalled / dt) - 1, (done[0], stalled)
+    assert re.search(r"caught up, \d+\.\d{3} s behind the wall clock", done[0]), done[0]
 
 
 def test_realtime_mode_tracks_wall_clock(runner):

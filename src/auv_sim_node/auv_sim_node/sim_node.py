@@ -143,7 +143,8 @@ class SimNode(SuiteNode):
         elif self.plant.k >= self.n_steps:
             self.publish_state()
             t, wall = self.t_ns() * 1e-9, time.monotonic() - self.started_wall
-            late = (f"; {self.pacer.caught_up} late steps caught up"
+            late = (f"; {self.pacer.caught_up} late steps caught up, "
+                    f"{self.pacer.lag(time.monotonic()):.3f} s behind the wall clock"
                     if self.mode == "realtime" else "")
             self.get_logger().info(f"scenario done at t = {t:.2f} s in {wall:.2f} s wall "
                                    f"({t / wall:.2f}x real time; "
