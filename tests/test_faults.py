@@ -110,8 +110,13 @@ node.create_subscription(ros_io.String, ros_io.TOPIC_STATUS,
                          lambda m: status.__setitem__(0, m.data), ros_io.QOS_LATCHED)
 end = time.monotonic() + float(sys.argv[1])  # a cap only: the run's end is the status
 matched = False
+sim_seen = False  # or the sim's /clock writer gone, if its last status never reached us
 while time.monotonic() < end and status[0] in ('', 'running'):
     rclpy.spin_once(node, timeout_sec=0.05)
+    clock_writers = node.count_publishers(ros_io.TOPIC_CLOCK)
+    if sim_seen and clock_writers == 0:
+        break
+    sim_seen = sim_seen or clock_writers > 0
     if not matched and pub_s.get_subscription_count() >= 3 and pub_w.get_subscription_count():
         matched = True  # guidance, controller and recorder read our states; recorder, wrenches
         print('injector matched', flush=True)
