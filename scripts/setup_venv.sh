@@ -22,8 +22,8 @@ _auv_setup_venv() (
     echo "setup: creating $VENV" >&2
     "$PY" -m venv "$VENV" || fail "'$PY -m venv $VENV' failed (exit $?)"
   fi
-  warm() {  # the compiled closed loop: compiled once per change of its sources, then cached
-    "$VENV/bin/python" -m auv_evaluation.closed_loop \
+  warm() {  # the compiled closed loops (the paper's vehicle, the REMUS 100): once per source change
+    "$VENV/bin/python" -m auv_evaluation.closed_loop "$ROOT/examples/remus/variable_depth.yaml" \
       || fail "compiling the closed loop failed (exit $?): see above"
   }
   if [ "$(cat "$VENV/.auv_stamp" 2>/dev/null)" = "$want" ]; then warm; exit 0; fi

@@ -208,29 +208,36 @@ def run_metrics(cfg: Mapping[str, object], law: str | None = None,
     return metrics_dict(values, su.law, su.t_ss), k * su.plant.dt, ENDINGS[ending]
 
 
-def warm(laws: Sequence[str] = LAW_NAMES, report: Callable[[str], None] | None = None
-         ) -> list[str]:
-    """Compile the loop of each law that the disk cache does not hold yet (the paper's
-    scenario, 1 s: every argument type a run passes); the laws compiled."""
+def warm(configs: Sequence[Mapping[str, object]] = (), laws: Sequence[str] = LAW_NAMES,
+         report: Callable[[str], None] | None = None) -> list[str]:
+    """Compile the loop of each law, for the paper's scenario and for each validated flat
+    config of ``configs`` (its ``plant.model``), that the disk cache does not hold yet (1 s:
+    every argument type a run passes); the '<vehicle> <law>' pairs compiled."""
     done = []
-    for law in laws:
-        if is_cached(closed_loop, bindings(law)):
-            continue
-        if report is not None:
-            report(law)
-        run_metrics(paper_config(), law, duration=1.0, mode="compiled")
-        run_closed_loop(paper_config(), law, duration=1.0, mode="compiled")
-        done.append(law)
+    for cfg in (paper_config(), *configs):
+        model = str(cfg["plant.model"])
+        for law in laws:
+            if is_cached(closed_loop, bindings(law, model)):
+                continue
+            if report is not None:
+                report(f"{model} {law}")
+            run_metrics(cfg, law, duration=1.0, mode="compiled")
+            run_closed_loop(cfg, law, duration=1.0, mode="compiled")
+            done.append(f"{model} {law}")
     return done
 
 
-if __name__ == "__main__":  # python -m auv_evaluation.closed_loop: what setup_venv.sh runs
+if __name__ == "__main__":  # python -m auv_evaluation.closed_loop [PARAMS_FILE ...]: setup_venv.sh
     import sys
     import time
 
+    from auv_common.config import load_params_file
+
     t0 = time.perf_counter()
-    done = warm(report=lambda law: print(f"setup: compiling the closed loop for law {law} "
-                                         "(once per change of its sources)", file=sys.stderr))
+    extra = [load_params_file(f) for f in sys.argv[1:]]
+    done = warm(extra, report=lambda which: print(
+        f"setup: compiling the closed loop for {which} (once per change of its sources)",
+        file=sys.stderr))
     if done:
-        print(f"setup: compiled {len(done)} law(s) in {time.perf_counter() - t0:.0f} s",
+        print(f"setup: compiled {len(done)} loop(s) in {time.perf_counter() - t0:.0f} s",
               file=sys.stderr)

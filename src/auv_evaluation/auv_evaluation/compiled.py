@@ -139,6 +139,13 @@ def _numba() -> Any:
     return numba
 
 
+def inlined(fn: types.FunctionType) -> bool:
+    """Whether a callee is inlined into its caller (the default) or compiled as a function of
+    its own: a core sets ``fn.compile_inline = False`` where inlining every call site costs
+    more compile time than the calls cost at run time (docs/engine.md)."""
+    return bool(getattr(fn, "compile_inline", True))
+
+
 @functools.cache
 def _jit(fn: types.FunctionType, bindings: tuple[tuple[str, Any], ...], folder: str,
          inline: bool = False) -> Any:
@@ -146,7 +153,7 @@ def _jit(fn: types.FunctionType, bindings: tuple[tuple[str, Any], ...], folder: 
     numba.core.config.CACHE_DIR = folder
     clone = bind(fn, dict(bindings))
     for name, callee in _callees(clone).items():
-        clone.__globals__[name] = _jit(callee, (), folder, True)
+        clone.__globals__[name] = _jit(callee, (), folder, inlined(callee))
     return numba.njit(cache=True, error_model="numpy",
                       inline="always" if inline else "never")(clone)
 

@@ -75,6 +75,9 @@ def allocate(a: AllocationParams, y: State, act: Actuators, tau_u: float, tau_q:
                       abs(delta_r - delta_r_wanted) > tol)
 
 
+allocate.compile_inline = False  # docs/engine.md: compiled as a function of its own
+
+
 def allocation_params(model: RemusParams, cfg: Mapping[str, object]) -> AllocationParams:
     """The allocation of a validated flat config (``allocation.*``), for the nominal model."""
     return AllocationParams(model, float(cfg["allocation.k_psi"]),  # type: ignore[arg-type]

@@ -474,6 +474,9 @@ def derivative(p: RemusParams, s: State, act: Actuators, v_c: Vec3) -> State:
             _row(m5, f0, f1, f2, f3, f4, f5))
 
 
+derivative.compile_inline = False  # 4 calls per RK4 step: inlined, 3x the compile time
+
+
 # ---------------------------------------------------------------------------------------------
 # Integration
 
@@ -571,6 +574,9 @@ def measure(s: State, white: State, bias: State, std: State) -> State:
             s[6] + bias[6] + std[6] * white[6], s[7] + bias[7] + std[7] * white[7],
             s[8] + bias[8] + std[8] * white[8], s[9] + bias[9] + std[9] * white[9],
             s[10] + bias[10] + std[10] * white[10], s[11] + bias[11] + std[11] * white[11])
+
+
+measure.compile_inline = False  # docs/engine.md: compiled as a function of its own
 
 
 
