@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from auv_common.config import paper_config
+from auv_common.paths import path_from_config
 from auv_evaluation.closed_loop import (
     COLUMNS,
     COMPLETE,
@@ -39,6 +40,15 @@ def _cfg(path_type: str) -> dict:
     cfg = paper_config()
     cfg["path.type"] = path_type
     return cfg
+
+
+def test_every_path_type_gives_the_loop_one_argument_type():
+    """numba compiles once per argument type: a path whose table differed (a writable
+    array against a waypoint path's read-only one) compiled the whole loop again."""
+    numba = pytest.importorskip("numba")
+    types = {path_type: numba.typeof(path_from_config(_cfg(path_type)).params())
+             for path_type in ("tanh", "line", "sine", "waypoints")}
+    assert len(set(types.values())) == 1, types
 
 
 @pytest.mark.parametrize("path_type", ["tanh", "line", "sine", "waypoints"])

@@ -191,6 +191,7 @@ def waypoint_segments(xs: Sequence[float], zs: Sequence[float], radius: float
 
 TANH, LINE, SINE, WAYPOINTS = 0, 1, 2, 3  # PathParams.kind
 _NO_TABLE = np.zeros((2, 5))
+_NO_TABLE.flags.writeable = False  # as a waypoint table is: every path, one compiled loop
 
 
 class PathParams(NamedTuple):
