@@ -208,36 +208,46 @@ def run_metrics(cfg: Mapping[str, object], law: str | None = None,
     return metrics_dict(values, su.law, su.t_ss), k * su.plant.dt, ENDINGS[ending]
 
 
+def _compile_one(cfg: Mapping[str, object], law: str) -> None:
+    run_metrics(cfg, law, duration=1.0, mode="compiled")
+    run_closed_loop(cfg, law, duration=1.0, mode="compiled")
+
+
 def warm(configs: Sequence[Mapping[str, object]] = (), laws: Sequence[str] = LAW_NAMES,
-         report: Callable[[str], None] | None = None) -> list[str]:
+         report: Callable[[str], None] | None = None, workers: int = 1) -> list[str]:
     """Compile the loop of each law, for the paper's scenario and for each validated flat
     config of ``configs`` (its ``plant.model``), that the disk cache does not hold yet (1 s:
-    every argument type a run passes); the '<vehicle> <law>' pairs compiled."""
-    done = []
-    for cfg in (paper_config(), *configs):
-        model = str(cfg["plant.model"])
-        for law in laws:
-            if is_cached(closed_loop, bindings(law, model)):
-                continue
-            if report is not None:
-                report(f"{model} {law}")
-            run_metrics(cfg, law, duration=1.0, mode="compiled")
-            run_closed_loop(cfg, law, duration=1.0, mode="compiled")
-            done.append(f"{model} {law}")
-    return done
+    every argument type a run passes), in up to ``workers`` processes (each law's code has a
+    cache folder of its own); the '<vehicle> <law>' pairs compiled."""
+    todo = [(cfg, law) for cfg in (paper_config(), *configs) for law in laws
+            if not is_cached(closed_loop, bindings(law, str(cfg["plant.model"])))]
+    names = [f"{cfg['plant.model']} {law}" for cfg, law in todo]
+    for name in names if report is not None else ():
+        report(name)
+    if workers > 1 and len(todo) > 1:
+        import multiprocessing
+
+        with multiprocessing.get_context("spawn").Pool(min(workers, len(todo))) as pool:
+            pool.starmap(_compile_one, todo, chunksize=1)
+    else:
+        for cfg, law in todo:
+            _compile_one(cfg, law)
+    return names
 
 
 if __name__ == "__main__":  # python -m auv_evaluation.closed_loop [PARAMS_FILE ...]: setup_venv.sh
+    import os
     import sys
     import time
 
     from auv_common.config import load_params_file
+    from auv_evaluation import closed_loop  # the importable module: its workers import it
 
     t0 = time.perf_counter()
     extra = [load_params_file(f) for f in sys.argv[1:]]
-    done = warm(extra, report=lambda which: print(
+    done = closed_loop.warm(extra, report=lambda which: print(
         f"setup: compiling the closed loop for {which} (once per change of its sources)",
-        file=sys.stderr))
+        file=sys.stderr), workers=os.cpu_count() or 1)
     if done:
         print(f"setup: compiled {len(done)} loop(s) in {time.perf_counter() - t0:.0f} s",
               file=sys.stderr)
