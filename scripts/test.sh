@@ -4,7 +4,7 @@
 #   ./scripts/test.sh --fast   every test that starts no process (nodes, scripts, colcon, pools)
 # Runs in an environment cleaned of a sourced ROS (as the run scripts' venv mode does), on
 # AUV_TEST_WORKERS pytest-xdist workers (0: in-process; default: one per core and one more, and
-# 0 for --fast, whose tests are CPU-bound and quicker without the workers' start-up).
+# one per core for --fast, whose tests are CPU-bound and never wait on a process).
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/scripts/setup_venv.sh" || exit 1
@@ -20,7 +20,7 @@ WORKERS="${AUV_TEST_WORKERS:-$(( $(nproc) + 1 ))}"
 if [ "${1:-}" = "--fast" ]; then
   shift
   TIER=(-m "not processes")
-  WORKERS="${AUV_TEST_WORKERS:-0}"
+  WORKERS="${AUV_TEST_WORKERS:-$(nproc)}"
   export AUV_TEST_FAST=1  # conftest.py: an unmarked test that starts a process fails
 fi
 rc=0
