@@ -28,6 +28,7 @@ from rosbags.typesys import Stores, get_typestore
 from auv_common.config import default_config_path, load_params_file, node_config
 from auv_live.params import SCHEMA_WITH_LIVE
 from dds_helpers import (
+    PYTHON,
     SCENE_TOPICS,
     STATE_TOPIC,
     DdsRunner,
@@ -430,6 +431,45 @@ def test_capped_view_is_a_subset_of_the_bag_at_most_max_rate(runner: DdsRunner,
     if offered > 2 * max_rate:  # a loop faster than the cap had states dropped
         assert len(set(got)) < len(unique), (len(got), len(states), offered)
     assert [p for s, _t, p in client.frames if s == subs[TOPIC_STATUS]] == statuses
+
+
+SCENE_JOIN_PROBE = r"""
+import sys, time
+import rclpy
+from auv_common import ros_io
+from auv_common.ros_runtime import close_node
+rclpy.init()
+node = rclpy.create_node('scene_join_probe')
+end = time.monotonic() + float(sys.argv[1])  # a cap only
+def until(cond):
+    while time.monotonic() < end and not cond():
+        rclpy.spin_once(node, timeout_sec=0.05)
+    return cond()
+seen = until(lambda: node.count_subscribers(ros_io.TOPIC_VIRTUAL_TARGET) >= 1)
+print(f'target reader {seen}, state readers {node.count_subscribers(ros_io.TOPIC_STATE)}',
+      flush=True)
+pub = node.create_publisher(ros_io.PointStamped, ros_io.TOPIC_VIRTUAL_TARGET,
+                            ros_io.QOS_PUBLISH)
+joined = until(lambda: node.count_subscribers(ros_io.TOPIC_STATE) >= 1)
+print(f'state reader after a target writer {joined}', flush=True)
+close_node(node)  # not at interpreter exit: docs/reliability.md #32
+"""
+
+
+def test_scene_node_reads_the_state_only_once_it_can_get_the_targets(runner: DdsRunner
+                                                                      ) -> None:
+    """A lockstep sim counts scene_node among its state readers: scene_node subscribes to
+    /auv/state only once its virtual-target reader has matched a writer, so a run cannot
+    start (and its guidance leave) before the targets can reach it (docs/reliability.md
+    #34: a bag with no scene marker at all). Alone on its domain, it shows a target reader
+    and no state reader; a target writer appears, and its state reader follows."""
+    scene = runner.node("scene_node", live_params())
+    probe = runner.start("scene_join_probe", [PYTHON, "-c", SCENE_JOIN_PROBE, "60"])
+    assert runner.wait(probe, 90.0) and probe.rc == 0, runner.logs()
+    out = probe.stdout()
+    assert "target reader True, state readers 0" in out, (out, runner.logs())
+    assert "state reader after a target writer True" in out, (out, runner.logs())
+    assert scene.running, runner.logs()
 
 
 # ------------------------------------------------------------------ a frozen client

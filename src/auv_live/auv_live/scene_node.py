@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from rclpy.clock import Clock, ClockType
 from rclpy.serialization import deserialize_message
+from rclpy.subscription import Subscription
 
 from auv_common import ros_io
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
@@ -44,22 +45,34 @@ class SceneNode(SuiteNode):
         pubs[ros_io.TOPIC_SCENE_PATH].publish(ros_io.path_msg(0, samples))
         self.readers = PolledReaders("scene_node_reader")
         # transient local, like the recorder: a reader matched late under load still gets the
-        # writer's history, so no marker of the run's start is missing
-        self.inputs = [self.readers.subscribe(ros_io.Odometry, ros_io.TOPIC_STATE,
-                                              ros_io.QOS_RECORD),
-                       self.readers.subscribe(ros_io.PointStamped, ros_io.TOPIC_VIRTUAL_TARGET,
-                                              ros_io.QOS_RECORD)]
+        # writer's history, so no marker of the run's start is missing. The state is read only
+        # once the target reader has matched a writer: a lockstep sim counts this node among its
+        # state subscribers, so the run cannot start (and the guidance cannot leave) before the
+        # targets can reach it (docs/reliability.md #34).
+        self.target_in = self.readers.subscribe(ros_io.PointStamped,
+                                                ros_io.TOPIC_VIRTUAL_TARGET, ros_io.QOS_RECORD)
+        self.state_in: Subscription | None = None
         self.create_timer(POLL_PERIOD, self.poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"path: {len(samples)} poses; scene at "
                                f"{cfg['scene.rate']:g} Hz sim time")
 
+    def join_state(self) -> None:
+        """Subscribe to the state once the virtual-target reader has a matched writer."""
+        if self.state_in is None and self.target_in.get_publisher_count() > 0:
+            self.state_in = self.readers.subscribe(ros_io.Odometry, ros_io.TOPIC_STATE,
+                                                   ros_io.QOS_RECORD)
+            self.get_logger().info(f"{ros_io.TOPIC_VIRTUAL_TARGET} writer matched; "
+                                   f"subscribing to {ros_io.TOPIC_STATE}")
+
     def poll(self) -> None:
         """Every state and virtual target received since the last poll, in stamp order."""
-        batches = [list(take_all(sub)) for sub in self.inputs]
+        self.join_state()
+        states = list(take_all(self.state_in)) if self.state_in is not None else []
+        batches = [states, list(take_all(self.target_in))]
         for t_ns, kind, data in by_stamp(batches):
             if not self.sampler.wants(t_ns):
                 continue
-            if kind == 0:  # self.inputs[0]: /auv/state
+            if kind == 0:  # batches[0]: /auv/state
                 msg = deserialize_message(data, ros_io.Odometry)
                 scene = self.sampler.add_state(t_ns, ros_io.state_from_msg(msg))
             else:
