@@ -529,6 +529,37 @@ def test_sigkill_of_the_recorder_loses_at_most_a_second(runner, tmp_path):
     assert gui.rc is not None and ctl.rc is not None
 
 
+def test_a_recorder_behind_the_run_still_closes_a_chunk_every_flush_period(runner, tmp_path):
+    """#35: a recorder that fell behind (here stopped for 2 s of the run's 9) works off its
+    queued messages ahead of its flush timer; a chunk must still close every --flush seconds,
+    and the bag must still hold every step once it caught up and ended on its own."""
+    from mcap.reader import make_reader
+
+    bag, flush = tmp_path / "bag", 0.1
+    params = {"scenario.duration": 9.0}
+    rec = runner.node("recorder", params, pre_args=[*recorder_args(bag), "--flush", str(flush)])
+    runner.node("los_guidance_node", params)
+    runner.node("fsmc_controller_node", params)
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})
+    # both probes up front: the stop (2 s of the run, plus the latency of a probe's exit) stays
+    # within the writers' 1000-step history, so every message must still reach the bag
+    signals = {signal.SIGSTOP: runner.probe_clock(1.0, 60.0),
+               signal.SIGCONT: runner.probe_clock(3.0, 60.0)}
+    for sig, probe in signals.items():
+        assert runner.wait(probe, 60) and probe.rc == 0, runner.logs()
+        rec.signalled_at = None  # each signal is its own event for the runner
+        runner.signal(rec, sig, group=False)
+    assert runner.wait([sim, rec], 120) and sim.rc == 0 and rec.rc == 0, runner.logs()
+    with open(next(bag.glob("*.mcap")), "rb") as f:
+        chunks = make_reader(f).get_summary().chunk_indexes
+    spans = [(c.message_end_time - c.message_start_time) * 1e-9 for c in chunks
+             if c.message_index_offsets]  # the first chunk holds schemas and channels only
+    assert len(chunks) >= 2 and max(spans) < flush + 0.05, sorted(spans)[-5:]
+    contents = read_bag(bag)
+    assert missing_steps(contents, 901, ["/auv/state"]) == {}
+    assert missing_steps(contents, 900, ["/cmd/wrench"]) == {}
+
+
 # ------------------------------------------------------------------ 6. saturation
 
 

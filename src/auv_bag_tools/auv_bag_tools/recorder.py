@@ -2,7 +2,9 @@
 
 Usage: recorder --out DIR [--ros-args ...]. Serialized bytes from raw subscriptions
 go straight into the bag (no decode / re-encode). A chunk is closed at least every
-``--flush`` wall seconds so a crash loses little. On /sim/status "done" (or an
+``--flush`` wall seconds so a crash loses little: by a timer while messages are few, and
+before writing a message once the period has passed (a recorder that fell behind works off
+a backlog of queued messages, ahead of which its timer cannot run). On /sim/status "done" (or an
 envelope end) the recorder keeps listening for ``--grace`` seconds, then closes the
 bag and exits 0; SIGINT / SIGTERM also close it cleanly. It logs "receiving" once, at the
 first message of any topic.
@@ -82,6 +84,8 @@ class RecorderNode(SuiteNode):
         self.bag = BagWriter(out, ros_io.SUITE_TOPICS,
                              {f"auv.{k}": str(v) for k, v in run_info.items()})
         self.grace = grace
+        self.flush_period = flush_period  # s wall
+        self.flushed_at = time.monotonic()
         self.done_at: float | None = None
         self.matched = dict.fromkeys(ros_io.SUITE_TOPICS, 0)  # matched writers per topic
         self.last_match = time.monotonic()
@@ -123,8 +127,11 @@ class RecorderNode(SuiteNode):
             self.subscribe(ros_io.TOPIC_STATE)
 
     def on_raw(self, topic: str, data: bytes) -> None:
+        now = time.monotonic()
+        if now - self.flushed_at >= self.flush_period:  # docs/reliability.md #35
+            self.on_flush()
         self.bag.write(topic, time.time_ns(), data)
-        self.last_activity = time.monotonic()
+        self.last_activity = now
         if not self.receiving:
             self.receiving = True
             self.get_logger().info(f"receiving (first message on {topic})")
@@ -134,6 +141,7 @@ class RecorderNode(SuiteNode):
                 self.done_at = time.monotonic()
 
     def on_flush(self) -> None:
+        self.flushed_at = time.monotonic()
         self.bag.flush()
         self.watch_sim()
 
