@@ -96,11 +96,13 @@ class SuiteRun:
 
 def run_suite(workdir: Path, duration: float, law: str = "fsmc", record: Path | None = None,
               name: str = "suite", timeout: float | None = None,
-              before_sim: Callable[[DdsSession, dict], int] | None = None) -> SuiteRun:
+              before_sim: Callable[[DdsSession, dict], int] | None = None,
+              params_file: Path | None = None) -> SuiteRun:
     """One lockstep run of ``duration`` simulated seconds (optionally recorded).
 
     ``before_sim(session, params)`` starts more processes (bench/live.py) and returns how
-    many more /auv/state readers the sim must wait for."""
+    many more /auv/state readers the sim must wait for. ``params_file``: another config
+    than the paper's (e.g. the REMUS 100 example)."""
     steps = int(round(duration / DT))
     timeout = timeout if timeout is not None else 60.0 + duration * 1.5
     params = {"scenario.duration": float(duration), "controller.law": law}
@@ -113,11 +115,12 @@ def run_suite(workdir: Path, duration: float, law: str = "fsmc", record: Path | 
             nodes["recorder"] = ses.node("recorder", params, pre_args=[
                 "--out", str(record), "--wait-for", *ros_io.LOOP_TOPICS])
         extra = before_sim(ses, params) if before_sim is not None else 0
-        nodes["guidance"] = ses.node("los_guidance_node", params)
-        nodes["controller"] = ses.node("fsmc_controller_node", params)
+        files = {"params_file": params_file} if params_file is not None else {}
+        nodes["guidance"] = ses.node("los_guidance_node", params, **files)
+        nodes["controller"] = ses.node("fsmc_controller_node", params, **files)
         nodes["sim"] = ses.node("sim_node", {**params,
                                              "sim.wait_subscribers":
-                                                 (3 if record else 2) + extra})
+                                                 (3 if record else 2) + extra}, **files)
         sim = nodes["sim"]
         finished = ses.wait(sim, timeout)
         if record is not None and finished:

@@ -46,6 +46,7 @@ from bench.common import (  # noqa: E402
     write_section,
 )
 
+REMUS_CONFIG = ROOT / "examples" / "remus" / "variable_depth.yaml"
 HEADING = "## Suite (issue 6)"
 S1, S2, S3, S4 = ("1. In-process step cost", "2. DDS floor and lockstep",
                   "3. Scaling with run length", "4. Bags")
@@ -161,6 +162,23 @@ def bench_dds(res: Results, z: Sizes, quick: bool, work: Path) -> None:
     rtf = [s.rtf for s in suites]
     res.add(S2, "lockstep real-time factor", median(rtf), "x real time", noise=spread(rtf),
             note=f"the floor alone allows {fmt(10.0 / floor)}x")
+    # the REMUS 100 (6-DOF, sensors, actuators, allocation) beside a paper run, interleaved
+    remus, paper = [], []
+    for i in range(z.suite_repeats):
+        for runs, kw in ((paper, {}), (remus, {"law": "robust", "params_file": REMUS_CONFIG})):
+            s = dds_lockstep.run_suite(work, z.suite_duration, name=f"pair{i}_{len(runs)}"
+                                       f"_{'remus' if kw else 'paper'}", **kw)
+            if not s.ok:
+                raise RuntimeError(s.error)
+            runs.append(s)
+    res.add(S2, "REMUS 100 lockstep step (robust, examples/remus/variable_depth.yaml)",
+            median(s.step_ms for s in remus), "ms/step",
+            noise=spread([s.step_ms for s in remus]))
+    r_rtf, p_rtf = [s.rtf for s in remus], [s.rtf for s in paper]
+    res.add(S2, "REMUS 100 lockstep real-time factor", median(r_rtf), "x real time",
+            noise=spread(r_rtf), target=">= 5", ok=_ok(quick, median(r_rtf) >= 5.0),
+            note=f"paper's in the same pairs {fmt(median(p_rtf))}x; ratio "
+                 f"{fmt(median(r_rtf) / median(p_rtf))}")
     res.raw["dds"] = {"ring_ms": [r.step_ms for r in rings],
                       "suite_ms": [s.step_ms for s in suites]}
     if not z.variants:

@@ -134,12 +134,12 @@ def _rosbags_contents(bag: Path):
 
 
 def test_fast_cdr_decoding_equals_rosbags(good_bag: Path) -> None:
-    from auv_evaluation.bag import EXTRACT
+    from auv_evaluation.bag import ACTUATED, EXTRACT
 
     fast, ref = read_bag(good_bag), _rosbags_contents(good_bag)
     assert fast.counts == ref.counts
     assert fast.state_receipts == ref.state_receipts
-    for topic in EXTRACT:
+    for topic in set(EXTRACT) - set(ACTUATED):  # the paper vehicle's bag
         assert len(fast.rows[topic]) > 400, topic
         assert fast.rows[topic] == ref.rows[topic], topic  # bit for bit
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from auv_evaluation.bag import REQUIRED_TOPICS, read_bag, trajectory
+from auv_evaluation.bag import ACTUATED, REQUIRED_TOPICS, read_bag, trajectory
 from dds_helpers import (
     PYTHON,
     RUN_NODES,
@@ -419,7 +419,8 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     # lost). The evaluator reports that as one gap, from the kill on.
     n = int(round(20.0 / dt)) + 1
     assert missing_steps(contents, n, ["/auv/state"]) == {}, "lockstep skipped a step"
-    lost = missing_steps(contents, n, set(contents.rows) - set(own))
+    # (the paper's vehicle: no actuated-vehicle topics in the run)
+    lost = missing_steps(contents, n, set(contents.rows) - set(own) - set(ACTUATED))
     assert lost == {}, f"messages of nodes that were not killed are missing: {lost}"
     if steps_back >= 2 or m["gaps"]:
         assert len(m["gaps"]) == 1 and m["gaps"][0][0] == pytest.approx(t_last), m["gaps"]

@@ -49,7 +49,7 @@ PIP_ONLY = {"mcap": "mcap", "dask": "dask", "foxglove": "foxglove-sdk"}
 # ROS packages: import name == package name == rosdep key.
 ROS_PACKAGES = frozenset({
     "rclpy", "ament_index_python", "builtin_interfaces", "geometry_msgs", "nav_msgs",
-    "rcl_interfaces", "rosgraph_msgs", "std_msgs", "visualization_msgs",
+    "rcl_interfaces", "rosgraph_msgs", "sensor_msgs", "std_msgs", "visualization_msgs",
 })
 # Calls whose string argument names a package used at run time without an import.
 SHARE_LOOKUPS = frozenset({"get_package_share_directory", "get_package_prefix"})

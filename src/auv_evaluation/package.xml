@@ -16,6 +16,7 @@
   <exec_depend>auv_sim_node</exec_depend>
   <exec_depend>auv_los_guidance</exec_depend>
   <exec_depend>auv_fsmc_controller</exec_depend>
+  <exec_depend>auv_vehicles</exec_depend>
   <exec_depend>python3-numba</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

@@ -29,7 +29,7 @@ from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 
 # Parameters stored in the bag's metadata custom_data (auv.<name>) for the evaluator.
 RUN_INFO = ("controller.law", "scenario.duration", "scenario.t_ss", "sim.dt", "sim.mode",
-            "guidance.U_d", "path.type")
+            "guidance.U_d", "path.type", "plant.model")
 
 
 def ros_type_name(msg_type: type) -> str:
@@ -94,6 +94,8 @@ class RecorderNode(SuiteNode):
         # cannot start before the recorder has matched the other nodes' writers. Without it a
         # loaded machine matched a writer more than its 1000-sample history late.
         self.wait_for = tuple(wait_for)
+        if self.wait_for and run_info["plant.model"] != "paper":  # its sim and controller
+            self.wait_for += tuple(t for t in ros_io.ACTUATED_TOPICS if t not in self.wait_for)
         for topic in ros_io.SUITE_TOPICS:
             if topic != ros_io.TOPIC_STATE or not self.wait_for:
                 self.subscribe(topic)

@@ -69,3 +69,21 @@ def rotate(s: float, c: float, d: float) -> tuple[float, float]:
         return s + (s * cd_1 + c * sd), c + (c * cd_1 - s * sd)
     sd, cd = math.sin(d), math.cos(d)
     return s * cd + c * sd, c * cd - s * sd
+
+
+def quaternion_zyx(phi: float, theta: float, psi: float) -> tuple[float, float, float, float]:
+    """(w, x, y, z) of the rotation R = Rz(psi) Ry(theta) Rx(phi), body FRD to world NED."""
+    cf, sf = math.cos(0.5 * phi), math.sin(0.5 * phi)
+    ct, st = math.cos(0.5 * theta), math.sin(0.5 * theta)
+    cp, sp = math.cos(0.5 * psi), math.sin(0.5 * psi)
+    return (cf * ct * cp + sf * st * sp, sf * ct * cp - cf * st * sp,
+            cf * st * cp + sf * ct * sp, cf * ct * sp - sf * st * cp)
+
+
+def euler_zyx(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """(phi, theta, psi) [rad] of a unit quaternion, the inverse of :func:`quaternion_zyx`
+    (theta in [-pi/2, pi/2])."""
+    phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    theta = math.asin(clip(2.0 * (w * y - x * z), -1.0, 1.0))
+    psi = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return phi, theta, psi

@@ -6,7 +6,14 @@ import this module. Field mapping (also in the README interface table):
 | topic | type | fields |
 |---|---|---|
 | /auv/state | nav_msgs/Odometry | pose.position (x, 0, z); orientation = pitch theta;
-  twist.linear (u, 0, w); twist.angular (0, q, 0) |
+  twist.linear (u, 0, w); twist.angular (0, q, 0). plant.model remus100: the measured 6-DOF
+  state, pose.position (x, y, z); orientation of (phi, theta, psi) (ZYX); twist.linear
+  (u, v, w); twist.angular (p, q, r) |
+| /auv/state_true | nav_msgs/Odometry | remus100: the true state, as /auv/state (recorded) |
+| /cmd/actuators | sensor_msgs/JointState | remus100: name (rudder, stern_plane, propeller);
+  position (delta_r, delta_s, 0) [rad]; velocity (0, 0, n) [rad/s] commanded |
+| /auv/actuators | sensor_msgs/JointState | remus100: the sim's actuators, as /cmd/actuators;
+  velocity (fin rates over the last period [rad/s], n) |
 | /cmd/wrench | geometry_msgs/WrenchStamped | force.x = tau_u [N], torque.y = tau_q [N m] |
 | /guidance/los | geometry_msgs/Vector3Stamped | x = nu_LOS, y = s_dot, z = nu_e - nu_LOS |
 | /guidance/reference | geometry_msgs/TwistStamped | linear.x = u_d, angular.y = q_d |
@@ -43,14 +50,21 @@ from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
+
+from auv_common.numerics import euler_zyx, quaternion_zyx
 
 FRAME_WORLD = "world_ned"
 FRAME_BODY = "base_link_frd"
 FRAME_FRENET = "frenet"
 
 TOPIC_STATE = "/auv/state"
+TOPIC_STATE_TRUE = "/auv/state_true"  # a vehicle with sensors: the true state (recorded only)
+TOPIC_ACTUATOR_CMD = "/cmd/actuators"  # a vehicle with actuators: what the controller commands
+TOPIC_ACTUATORS = "/auv/actuators"  # ... and what the sim's actuators do
+ACTUATOR_NAMES = ("rudder", "stern_plane", "propeller")  # JointState names, in Actuators order
 TOPIC_WRENCH = "/cmd/wrench"
 TOPIC_CLOCK = "/clock"
 TOPIC_LOS = "/guidance/los"
@@ -84,12 +98,17 @@ SUITE_TOPICS: dict[str, type] = {
     TOPIC_GAINS: Vector3Stamped,
     TOPIC_STATUS: String,
     TOPIC_EVENTS: String,
+    TOPIC_STATE_TRUE: Odometry,
+    TOPIC_ACTUATOR_CMD: JointState,
+    TOPIC_ACTUATORS: JointState,
     **SCENE_TOPICS,
 }
 
 # What sim_node, los_guidance_node and fsmc_controller_node publish (a recorder's --wait-for).
 LOOP_TOPICS = (TOPIC_CLOCK, TOPIC_STATUS, TOPIC_WRENCH, TOPIC_GAINS, TOPIC_LOS, TOPIC_REFERENCE,
                TOPIC_FEEDFORWARD, TOPIC_FRENET_ERROR, TOPIC_VIRTUAL_TARGET)
+# ... and in addition where the vehicle has sensors and actuators (plant.model remus100).
+ACTUATED_TOPICS = (TOPIC_STATE_TRUE, TOPIC_ACTUATOR_CMD, TOPIC_ACTUATORS)
 
 # Rare topics whose every message is a distinct fact for a viewer: the live bridge's rate
 # cap (live.max_rate) never drops them.
@@ -198,6 +217,78 @@ def state_from_msg(m: Odometry) -> tuple[float, float, float, float, float, floa
     tw = m.twist.twist
     theta = 2.0 * math.atan2(o.y, o.w)
     return (p.x, p.z, theta, tw.linear.x, tw.linear.z, tw.angular.y)
+
+
+def fill_state6(m: Odometry, t_ns: int, s: Sequence[float]) -> Odometry:
+    """Write a 6-DOF state (x, y, z, phi, theta, psi, u, v, w, p, q, r) into an Odometry in
+    place (the topic table: plant.model remus100)."""
+    set_stamp(m.header.stamp, t_ns)
+    pose, twist = m.pose.pose, m.twist.twist
+    pose.position.x, pose.position.y, pose.position.z = float(s[0]), float(s[1]), float(s[2])
+    o = pose.orientation
+    o.w, o.x, o.y, o.z = quaternion_zyx(s[3], s[4], s[5])
+    twist.linear.x, twist.linear.y, twist.linear.z = float(s[6]), float(s[7]), float(s[8])
+    twist.angular.x, twist.angular.y, twist.angular.z = float(s[9]), float(s[10]), float(s[11])
+    return m
+
+
+def state6_msg(t_ns: int, s: Sequence[float]) -> Odometry:
+    """A new Odometry of a 6-DOF state."""
+    m = Odometry()
+    m.header.frame_id = FRAME_WORLD
+    m.child_frame_id = FRAME_BODY
+    return fill_state6(m, t_ns, s)
+
+
+def state6_from_msg(m: Odometry) -> tuple[float, ...]:
+    """(x, y, z, phi, theta, psi, u, v, w, p, q, r) of an Odometry."""
+    p, o = m.pose.pose.position, m.pose.pose.orientation
+    lin, ang = m.twist.twist.linear, m.twist.twist.angular
+    return (p.x, p.y, p.z, *euler_zyx(o.w, o.x, o.y, o.z), lin.x, lin.y, lin.z,
+            ang.x, ang.y, ang.z)
+
+
+def vertical_from_msg(m: Odometry, six_dof: bool) -> tuple[float, float, float, float, float,
+                                                             float]:
+    """(x, z, theta, u, w, q) of an /auv/state message: the paper's (:func:`state_from_msg`)
+    or, ``six_dof``, the vertical-plane part of a 6-DOF state."""
+    if not six_dof:
+        return state_from_msg(m)
+    s = state6_from_msg(m)
+    return s[0], s[2], s[4], s[6], s[8], s[10]
+
+
+def fill_actuators(m: JointState, t_ns: int, act: Sequence[float],
+                   rates: Sequence[float] = (0.0, 0.0)) -> JointState:
+    """Write actuators (delta_r [rad], delta_s [rad], n [rad/s]) into a JointState of
+    :data:`ACTUATOR_NAMES` in place; ``rates``: the fins' (delta_r_dot, delta_s_dot) [rad/s]."""
+    set_stamp(m.header.stamp, t_ns)
+    m.position = [float(act[0]), float(act[1]), 0.0]
+    m.velocity = [float(rates[0]), float(rates[1]), float(act[2])]
+    return m
+
+
+def actuators_msg(t_ns: int, act: Sequence[float],
+                  rates: Sequence[float] = (0.0, 0.0)) -> JointState:
+    m = JointState()
+    m.header.frame_id = FRAME_BODY
+    m.name = list(ACTUATOR_NAMES)
+    return fill_actuators(m, t_ns, act, rates)
+
+
+def actuators_from_msg(m: JointState) -> tuple[float, float, float]:
+    """(delta_r, delta_s, n) of a JointState naming :data:`ACTUATOR_NAMES` in any order;
+    ValueError naming the field that is missing or short."""
+    index = {name: i for i, name in enumerate(m.name)}
+    missing = [n for n in ACTUATOR_NAMES if n not in index]
+    if missing:
+        raise ValueError(f"JointState.name lacks {', '.join(missing)} (has {list(m.name)})")
+    for field, name in (("position", "rudder"), ("position", "stern_plane"),
+                        ("velocity", "propeller")):
+        if len(getattr(m, field)) <= index[name]:
+            raise ValueError(f"JointState.{field} has no entry for {name!r}")
+    return (m.position[index["rudder"]], m.position[index["stern_plane"]],
+            m.velocity[index["propeller"]])
 
 
 def fill_wrench(m: WrenchStamped, t_ns: int, tau_u: float, tau_q: float) -> WrenchStamped:

@@ -89,3 +89,19 @@ def test_sgn():
     assert sgn(3.2) == 1.0 and sgn(1e-300) == 1.0
     assert sgn(-3.2) == -1.0 and sgn(-1e-300) == -1.0
     assert isinstance(sgn(2.0), float)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-3.1, 3.1), st.floats(-1.5, 1.5), st.floats(-3.1, 3.1))
+def test_quaternion_of_zyx_angles_is_scipys_and_inverts(phi, theta, psi):
+    """R = Rz(psi) Ry(theta) Rx(phi) (Fossen's ZYX, body to NED), against scipy's intrinsic
+    'ZYX'; euler_zyx gives the angles back."""
+    from scipy.spatial.transform import Rotation
+
+    from auv_common.numerics import euler_zyx, quaternion_zyx
+
+    w, x, y, z = quaternion_zyx(phi, theta, psi)
+    ref = Rotation.from_euler("ZYX", [psi, theta, phi]).as_quat()  # (x, y, z, w)
+    sign = 1.0 if ref[3] * w >= 0.0 else -1.0
+    assert np.allclose(sign * np.array([x, y, z, w]), ref, atol=1e-14)
+    assert np.allclose(euler_zyx(w, x, y, z), (phi, theta, psi), atol=1e-12)

@@ -17,6 +17,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from auv_common.events import parse_wrench_wait
+from auv_common.numerics import euler_zyx
 
 TOPIC_CLOCK = "/clock"
 TOPIC_STATE = "/auv/state"
@@ -29,6 +30,11 @@ TOPIC_VIRTUAL_TARGET = "/guidance/virtual_target"
 TOPIC_GAINS = "/controller/gains"
 TOPIC_STATUS = "/sim/status"
 TOPIC_EVENTS = "/suite/events"
+TOPIC_STATE_TRUE = "/auv/state_true"  # a vehicle with sensors (remus100): the true state
+TOPIC_ACTUATOR_CMD = "/cmd/actuators"
+TOPIC_ACTUATORS = "/auv/actuators"
+ACTUATOR_NAMES = ("rudder", "stern_plane", "propeller")
+VERTICAL = ("x", "z", "theta", "u", "w", "q")
 
 REQUIRED_TOPICS = (TOPIC_STATE, TOPIC_WRENCH, TOPIC_LOS, TOPIC_REFERENCE, TOPIC_FEEDFORWARD,
                    TOPIC_FRENET_ERROR, TOPIC_VIRTUAL_TARGET)
@@ -48,8 +54,26 @@ def _state_row(m) -> tuple[float, ...]:
     return (p.x, p.z, 2.0 * math.atan2(o.y, o.w), tw.linear.x, tw.linear.z, tw.angular.y)
 
 
+def _true_row(m) -> tuple[float, ...]:
+    """The vertical-plane part of a 6-DOF state (ZYX attitude), as ros_io.vertical_from_msg."""
+    p, o, tw = m.pose.pose.position, m.pose.pose.orientation, m.twist.twist
+    theta = euler_zyx(o.w, o.x, o.y, o.z)[1]
+    return (p.x, p.z, theta, tw.linear.x, tw.linear.z, tw.angular.y)
+
+
+def _joints(m, rates: bool) -> tuple[float, ...]:
+    """(delta_r, delta_s, n) of a JointState of ACTUATOR_NAMES, and with ``rates`` the fins'
+    rates (the velocities of rudder and stern plane)."""
+    i = {name: k for k, name in enumerate(m.name)}
+    r, sp, pr = (i.get(n) for n in ACTUATOR_NAMES)
+    if r is None or sp is None or pr is None:
+        return (math.nan,) * (5 if rates else 3)
+    out = (float(m.position[r]), float(m.position[sp]), float(m.velocity[pr]))
+    return (*out, float(m.velocity[r]), float(m.velocity[sp])) if rates else out
+
+
 EXTRACT = {
-    TOPIC_STATE: (("x", "z", "theta", "u", "w", "q"), _state_row),
+    TOPIC_STATE: (VERTICAL, _state_row),
     TOPIC_WRENCH: (("tau_u", "tau_q"), lambda m: (m.wrench.force.x, m.wrench.torque.y)),
     TOPIC_LOS: (("nu_los", "s_dot", "sigma"), lambda m: (m.vector.x, m.vector.y, m.vector.z)),
     TOPIC_REFERENCE: (("u_d", "q_d"), lambda m: (m.twist.linear.x, m.twist.angular.y)),
@@ -59,7 +83,12 @@ EXTRACT = {
     TOPIC_VIRTUAL_TARGET: (("x_F", "s", "z_F"), lambda m: (m.point.x, m.point.y, m.point.z)),
     TOPIC_GAINS: (("kappa_u", "kappa_q", "sat_bits"),
                   lambda m: (m.vector.x, m.vector.y, m.vector.z)),
+    TOPIC_STATE_TRUE: (tuple(f"{n}_true" for n in VERTICAL), _true_row),
+    TOPIC_ACTUATORS: (("delta_r", "delta_s", "n", "delta_r_dot", "delta_s_dot"),
+                      lambda m: _joints(m, True)),
+    TOPIC_ACTUATOR_CMD: (("delta_r_cmd", "delta_s_cmd", "n_cmd"), lambda m: _joints(m, False)),
 }
+ACTUATED = (TOPIC_STATE_TRUE, TOPIC_ACTUATORS, TOPIC_ACTUATOR_CMD)  # columns only where present
 
 
 # Fast path: EXTRACT's float64 fields read straight from the CDR bytes of all messages of a
@@ -261,7 +290,11 @@ def series(contents: BagContents, topic: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def trajectory(contents: BagContents) -> dict[str, np.ndarray]:
-    """Join the decoded topics on stamps into trajectory columns (see closed_loop.COLUMNS)."""
+    """Join the decoded topics on stamps into trajectory columns (see closed_loop.COLUMNS).
+
+    A bag of a vehicle with sensors and actuators (remus100) gives the true state (from
+    /auv/state_true) in the state columns, and its actuators' columns (delta_r, delta_s, n,
+    the fin rates, the commands)."""
     rows = contents.rows
     stamps = sorted(set(rows[TOPIC_STATE]).intersection(*(rows[t] for t in REQUIRED_TOPICS)))
     if not stamps:
@@ -269,10 +302,15 @@ def trajectory(contents: BagContents) -> dict[str, np.ndarray]:
     cols: dict[str, np.ndarray] = {"t": np.array(stamps, dtype=float) * 1e-9}
     for topic, (names, _) in EXTRACT.items():
         table = rows[topic]
+        if topic in ACTUATED and not table:
+            continue
         nan = (math.nan,) * len(names)
         data = np.array([table.get(k, nan) for k in stamps], dtype=float)
         for i, name in enumerate(names):
             cols[name] = data[:, i]
+    if rows[TOPIC_STATE_TRUE]:  # a vehicle with sensors: the true state, as auv-offline logs
+        for name in VERTICAL:
+            cols[name] = cols.pop(f"{name}_true")
     cols["U"] = np.hypot(cols["u"], cols["w"])
     cols["alpha"] = np.arctan2(cols["w"], cols["u"])
     bits = np.nan_to_num(cols.pop("sat_bits")).astype(int)

@@ -38,7 +38,7 @@ from auv_evaluation.bag import (
     stamp_gaps,
     trajectory,
 )
-from auv_evaluation.metrics import compute_metrics, spec_failures
+from auv_evaluation.metrics import actuator_metrics, compute_metrics, spec_failures
 
 
 def bag_run_info(path: Path) -> dict[str, str]:
@@ -89,6 +89,12 @@ def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None
                                                   float(cfg["guidance.s0"]), t_ss, U_d)
     except ValueError as exc:
         raise BagError(f"{path}: {exc}") from None
+    if "delta_s" in traj:  # a vehicle with actuators: its limits from its coefficient file
+        from auv_vehicles import coefficients_from_config, load_coefficients
+
+        c = (coefficients_from_config(cfg) if cfg is not None and "remus.coefficients" in cfg
+             else load_coefficients())
+        metrics["actuators"] = actuator_metrics(traj, t_ss, c["delta_max_s"], c["fin_rate_max"])
     dt = _setting(info, cfg, "sim.dt", 0.01)
     if "absent" in metrics:  # another stack: its own state period
         dt = float(np.median(np.diff(traj["t"])))

@@ -34,8 +34,9 @@ STYLES = {
 OTHER_COLORS = ("tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:olive")
 DRAW_RANK = {"smc": 0, "fsmc": 2}  # unknown labels rank 1: between SMC and FSMC
 FILES = ("fig5_path.png", "fig6_errors.png", "fig7_speeds.png", "fig8_alpha.png",
-         "fig9_inputs.png", "fig10_gains.png")
-NEEDS = ((), (), (), ("alpha_dot",), (), ("kappa_u", "kappa_q"))  # columns beyond the state's
+         "fig9_inputs.png", "fig10_gains.png", "fig11_actuators.png")
+NEEDS = ((), (), (), ("alpha_dot",), (), ("kappa_u", "kappa_q"),  # columns beyond the state's
+         ("delta_s", "delta_r", "n"))  # a vehicle with actuators (remus100)
 
 
 def _col(name: str) -> Callable[[Trajectory], np.ndarray]:
@@ -211,7 +212,7 @@ def make_figures(runs: Mapping[str, Mapping[str, np.ndarray]], out_dir: Path, U_
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     ordered = _ordered(runs)
-    f5, f6, f7, f8, f9, f10 = (out_dir / name for name in FILES)
+    f5, f6, f7, f8, f9, f10, f11 = (out_dir / name for name in FILES)
     jobs: list[Callable[[], Path]] = [  # one per figure, independent
         lambda: _path_figure(ordered, f5),
         lambda: _time_figure(ordered, [
@@ -238,8 +239,14 @@ def make_figures(runs: Mapping[str, Mapping[str, np.ndarray]], out_dir: Path, U_
             ("$\\kappa_q$ [rad/s$^2$]", _col("kappa_q")),
         ], "Switching gains $\\kappa_u$, $\\kappa_q$ (fixed for SMC, fuzzy-tuned for FSMC)",
             f10, None),
+        lambda: _time_figure(ordered, [
+            ("$\\tau_q$ asked [N m]", _col("tau_q")),
+            ("stern plane $\\delta_s$ [deg]", lambda tr: np.degrees(tr["delta_s"])),
+            ("rudder $\\delta_r$ [deg]", lambda tr: np.degrees(tr["delta_r"])),
+            ("propeller $n$ [rad/s]", _col("n")),
+        ], "Actuators: fins and propeller beside the law's pitch moment", f11, t_zoom),
     ]
-    paths = [f5, f6, f7, f8, f9, f10]
+    paths = [f5, f6, f7, f8, f9, f10, f11]
     # a run without the suite's guidance / controller topics (another stack's bag) has no
     # alpha_dot or kappa: Figs 8 and 10 are left out rather than drawn from nothing
     keep = [i for i, needs in enumerate(NEEDS)

@@ -126,3 +126,20 @@ def spec_failures(metrics: Mapping[str, float | str]) -> list[str]:
     """Human-readable list of the paper's bounds the metrics break (empty: all met)."""
     return [f"{k} = {metrics[k]:.4g} >= {bound}" for k, bound in PAPER_BOUNDS.items()
             if not float(metrics[k]) < bound]
+
+
+def actuator_metrics(traj: Mapping[str, np.ndarray], t_ss: float, delta_max_s: float,
+                     fin_rate_max: float) -> dict[str, float]:
+    """The stern plane over t >= t_ss of a run with actuators (remus100): its largest angle
+    [rad], the fraction of steps at its limit ``delta_max_s`` [rad], and its median rate
+    [rad/s], also as a fraction of ``fin_rate_max`` [rad/s]."""
+    w = np.asarray(traj["t"]) >= t_ss
+    delta_s = np.abs(np.asarray(traj["delta_s"], dtype=float)[w])
+    rate = np.abs(np.asarray(traj["delta_s_dot"], dtype=float)[w])
+    if not len(delta_s):
+        raise ValueError(f"no actuator sample at t >= t_ss = {t_ss} s")
+    median_rate = float(np.median(rate))
+    return {"delta_s_max": float(np.max(delta_s)),
+            "stern_plane_at_limit_fraction": float(np.mean(delta_s >= delta_max_s * (1 - 1e-9))),
+            "delta_s_rate_median": median_rate,
+            "delta_s_rate_median_of_limit": median_rate / fin_rate_max}

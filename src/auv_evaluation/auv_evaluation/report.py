@@ -44,6 +44,10 @@ CAPTIONS = {
     "fig9_inputs.png": "Control inputs τ_u and τ_q; shaded where actuator saturation is active.",
     "fig10_gains.png": "Switching gains κ_u and κ_q: fixed for SMC, fuzzy-tuned (eq. 29) for "
                        "FSMC (not in the paper).",
+    "fig11_actuators.png": "A vehicle with actuators (REMUS 100): the law's pitch moment τ_q "
+                           "beside the stern plane δ_s, the rudder δ_r and the propeller "
+                           "speed n that the allocation commanded and the sim's actuators "
+                           "reached (not in the paper).",
 }
 
 

@@ -14,12 +14,14 @@ from __future__ import annotations
 from typing import Mapping, NamedTuple
 
 from auv_common.numerics import clip, wrap_angle
+from auv_vehicles import coefficients_from_config
 from auv_vehicles.remus100 import (
     Actuators,
     RemusParams,
     State,
     propeller_for_thrust,
     propeller_thrust,
+    remus_params,
     rudder_yaw_moment,
     stern_pitch_moment,
 )
@@ -83,3 +85,11 @@ def allocation_params(model: RemusParams, cfg: Mapping[str, object]) -> Allocati
     return AllocationParams(model, float(cfg["allocation.k_psi"]),  # type: ignore[arg-type]
                             float(cfg["allocation.k_r"]), 0.0,  # type: ignore[arg-type]
                             float(cfg["allocation.u_min"]))  # type: ignore[arg-type]
+
+
+def allocation_from_config(cfg: Mapping[str, object]) -> AllocationParams:
+    """The controller node's allocation: the configured coefficient file's model (the
+    nominal one) at sim.dt, and ``allocation.*``."""
+    model = remus_params(coefficients_from_config(cfg), float(cfg["sim.dt"]),  # type: ignore
+                         int(cfg["sim.substeps"]))  # type: ignore[arg-type]
+    return allocation_params(model, cfg)

@@ -6,10 +6,18 @@ Waits for /auv/state and the guidance messages (/guidance/los, /guidance/referen
 /controller/gains. Non-finite inputs or outputs give a zero wrench, never a NaN.
 In realtime mode, no state for ``controller.state_timeout`` wall seconds gives a
 warning and zero wrenches at 20 Hz until states come again.
+
+plant.model remus100 (docs/remus100.md): the state is the measured 6-DOF one, and the sim's
+/auv/actuators of the stamp is a fifth input; the law's wrench is allocated to propeller and
+fins (auv_fsmc_controller.actuation) and published on /cmd/actuators, the wrench itself on
+/cmd/wrench (what the law asked), the saturation bits of /controller/gains set where the law
+or the allocation could not deliver. Where a wrench would be zero, the command is all stop
+(fins at zero, propeller stopped).
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 from rclpy.clock import Clock, ClockType
@@ -17,10 +25,13 @@ from rclpy.clock import Clock, ClockType
 from auv_common import ros_io
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_fsmc_controller import inputs
+from auv_fsmc_controller.actuation import allocate, allocation_from_config
 from auv_fsmc_controller.controller import controller_from_config
 
-PARAMS = ("controller", "fuzzy", "nominal", "guidance.gamma", "sim.mode")
+PARAMS = ("controller", "fuzzy", "nominal", "guidance.gamma", "sim.mode", "sim.dt",
+          "sim.substeps", "plant.model", "remus", "allocation")
 PARTS = (ros_io.TOPIC_STATE, ros_io.TOPIC_LOS, ros_io.TOPIC_REFERENCE, ros_io.TOPIC_FEEDFORWARD)
+ALL_STOP = (0.0, 0.0, 0.0)  # rad, rad, rad/s: the actuated vehicle's zero command
 
 
 class FsmcControllerNode(SuiteNode):
@@ -28,15 +39,26 @@ class FsmcControllerNode(SuiteNode):
         super().__init__("fsmc_controller_node")
         cfg = declare_and_validate(self, PARAMS)
         self.controller = controller_from_config(cfg)
+        self.actuated = cfg["plant.model"] != "paper"
+        self.dt = cfg["sim.dt"]
+        parts = PARTS
+        if self.actuated:
+            self.alloc = allocation_from_config(cfg)
+            parts = (*PARTS, ros_io.TOPIC_ACTUATORS)
+            self.pub_actuators = self.create_publisher(ros_io.JointState,
+                                                       ros_io.TOPIC_ACTUATOR_CMD,
+                                                       ros_io.QOS_PUBLISH)
+            self.actuators_out = ros_io.actuators_msg(0, ALL_STOP)
         self.pub_wrench = self.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH,
                                                 ros_io.QOS_PUBLISH)
         self.pub_gains = self.create_publisher(ros_io.Vector3Stamped, ros_io.TOPIC_GAINS,
                                                ros_io.QOS_PUBLISH)
-        self.inputs = inputs.StampedInputs(PARTS, ros_io.TOPIC_STATE)
+        self.inputs = inputs.StampedInputs(parts, ros_io.TOPIC_STATE)
+        self.last_command: tuple[float, ...] = ALL_STOP  # actuated: the answer to last_wrench
         self.last_wrench: ros_io.WrenchStamped | None = None
         self.wrench_out = ros_io.wrench_msg(0, 0.0, 0.0)  # filled in place each step
         self.gains_out = ros_io.gains_msg(0, 0.0, 0.0, False, False)
-        for topic in PARTS:
+        for topic in parts:
             self.create_subscription(ros_io.SUITE_TOPICS[topic], topic,
                                      lambda msg, topic=topic: self.on_part(topic, msg),
                                      ros_io.QOS_RELIABLE)
@@ -48,8 +70,21 @@ class FsmcControllerNode(SuiteNode):
         self.get_logger().info(f"law {self.controller.law}")
 
     def publish_zero(self, t_ns: int) -> None:
-        """A zero wrench stamped t_ns, remembered as the answer to that stamp."""
-        self.last_wrench = ros_io.fill_wrench(self.wrench_out, t_ns, 0.0, 0.0)
+        """A zero wrench (all stop) stamped t_ns, remembered as the answer to that stamp."""
+        self.publish_answer(t_ns, 0.0, 0.0, ALL_STOP)
+
+    def publish_answer(self, t_ns: int, tau_u: float, tau_q: float,
+                       command: tuple[float, ...]) -> None:
+        """The wrench (and, actuated, the actuator command) stamped t_ns, remembered."""
+        self.last_wrench = ros_io.fill_wrench(self.wrench_out, t_ns, tau_u, tau_q)
+        self.last_command = command
+        self.publish_last()
+
+    def publish_last(self) -> None:
+        if self.actuated:
+            t_ns = ros_io.stamp_ns(self.last_wrench.header.stamp)
+            self.pub_actuators.publish(ros_io.fill_actuators(self.actuators_out, t_ns,
+                                                             self.last_command))
         self.pub_wrench.publish(self.last_wrench)
 
     def on_part(self, topic: str, msg) -> None:
@@ -61,28 +96,41 @@ class FsmcControllerNode(SuiteNode):
         if offer.kind == inputs.COMPLETE:
             self.compute(t_ns, offer.parts)
         elif offer.kind == inputs.REPEAT and self.last_wrench:
-            self.pub_wrench.publish(self.last_wrench)  # re-published state: same answer
+            self.publish_last()  # re-published state: same answer
         elif offer.kind == inputs.DUPLICATE and offer.kept != msg:
             self.reject(f"{topic} stamped {t_ns} ns came again with other values: the first "
                         "kept")
 
     def compute(self, t_ns: int, parts: dict[str, object]) -> None:
-        state = ros_io.state_from_msg(parts[ros_io.TOPIC_STATE])
+        msg = parts[ros_io.TOPIC_STATE]
+        full = ros_io.state6_from_msg(msg) if self.actuated else ros_io.state_from_msg(msg)
+        state = (full[0], full[2], full[4], full[6], full[8], full[10]) if self.actuated else full
         ref = ros_io.ControllerReference(parts[ros_io.TOPIC_LOS], parts[ros_io.TOPIC_REFERENCE],
                                          parts[ros_io.TOPIC_FEEDFORWARD])
-        if not (ros_io.all_finite(state) and ros_io.all_finite(ref.values())):
+        act = ALL_STOP
+        if self.actuated:
+            try:
+                act = ros_io.actuators_from_msg(parts[ros_io.TOPIC_ACTUATORS])
+            except ValueError as exc:
+                act = (math.nan,) * 3
+                self.reject(f"{ros_io.TOPIC_ACTUATORS} at t_ns={t_ns}: {exc}")
+        if not (ros_io.all_finite(full) and ros_io.all_finite(ref.values())
+                and ros_io.all_finite(act)):
             self.reject(f"non-finite input at t_ns={t_ns}: zero wrench")
             self.publish_zero(t_ns)
             return
         c = self.controller.update(t_ns * 1e-9, state, ref)
-        if not ros_io.all_finite((c.tau_u, c.tau_q)):
+        sat_u, sat_q, command = c.saturated_u, c.saturated_q, ALL_STOP
+        if self.actuated and ros_io.all_finite((c.tau_u, c.tau_q)):
+            a = allocate(self.alloc, full, act, c.tau_u, c.tau_q, self.dt)
+            sat_u, sat_q, command = sat_u or a.sat_u, sat_q or a.sat_q, a.cmd
+        if not ros_io.all_finite((c.tau_u, c.tau_q, *command)):
             self.reject(f"non-finite wrench computed at t_ns={t_ns}: zero wrench")
             self.publish_zero(t_ns)
             return
-        self.last_wrench = ros_io.fill_wrench(self.wrench_out, t_ns, c.tau_u, c.tau_q)
-        self.pub_wrench.publish(self.last_wrench)
+        self.publish_answer(t_ns, c.tau_u, c.tau_q, command)
         self.pub_gains.publish(ros_io.fill_gains(self.gains_out, t_ns, c.kappa_u, c.kappa_q,
-                                                 c.saturated_u, c.saturated_q))
+                                                 sat_u, sat_q))
 
     def on_watchdog(self) -> None:
         """Realtime: while no state comes, command a zero wrench at 20 Hz (warn once)."""

@@ -24,7 +24,7 @@ from auv_live.readers import PolledReaders, by_stamp, on_wall_time, take_all
 from auv_live.scene import path_from_run, sampler_from_config
 
 PARAMS = ("scene", "path", "guidance.s0", "guidance.U_d", "guidance.delta_z",
-          "scenario.duration")
+          "scenario.duration", "plant.model")
 POLL_PERIOD = 0.05  # s wall between batches (the readers keep 1000 messages each)
 
 
@@ -34,6 +34,7 @@ class SceneNode(SuiteNode):
         on_wall_time(self)  # sim time comes in the stamps; its timer is wall time
         cfg = declare_and_validate(self, PARAMS, SCHEMA_WITH_LIVE)
         self.sampler = sampler_from_config(cfg, ros_io.QOS_PUBLISH.depth)
+        self.six_dof = cfg["plant.model"] != "paper"
         pubs = {topic: self.create_publisher(msg_type, topic, ros_io.qos_for(topic, "publish"))
                 for topic, msg_type in ros_io.SCENE_TOPICS.items()}
         self.pub_markers = pubs[ros_io.TOPIC_SCENE_MARKERS]
@@ -74,7 +75,7 @@ class SceneNode(SuiteNode):
                 continue
             if kind == 0:  # batches[0]: /auv/state
                 msg = deserialize_message(data, ros_io.Odometry)
-                scene = self.sampler.add_state(t_ns, ros_io.state_from_msg(msg))
+                scene = self.sampler.add_state(t_ns, ros_io.vertical_from_msg(msg, self.six_dof))
             else:
                 p = deserialize_message(data, ros_io.PointStamped).point
                 scene = self.sampler.add_target(t_ns, p.y, p.x, p.z)

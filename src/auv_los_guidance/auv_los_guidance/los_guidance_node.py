@@ -14,7 +14,8 @@ from auv_common.paths import nearest_s, path_end
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_los_guidance.guidance import guidance_from_config
 
-PARAMS = ("path", "guidance", "controller.law")  # controller.law: command_filter auto
+PARAMS = ("path", "guidance", "controller.law",  # controller.law: command_filter auto
+          "plant.model")  # remus100: /auv/state is a 6-DOF state
 
 
 class LosGuidanceNode(SuiteNode):
@@ -22,6 +23,7 @@ class LosGuidanceNode(SuiteNode):
         super().__init__("los_guidance_node")
         cfg = declare_and_validate(self, PARAMS)
         self.guidance = guidance_from_config(cfg)
+        self.six_dof = cfg["plant.model"] != "paper"
         self.U_d = cfg["guidance.U_d"]
         self.s_end = path_end(self.guidance.path)  # mission end (inf: none); sim_node stops
         self.pubs = {topic: self.create_publisher(ros_io.SUITE_TOPICS[topic], topic,
@@ -55,7 +57,7 @@ class LosGuidanceNode(SuiteNode):
             else:
                 self.reject(f"state stamp {t_ns} ns older than {self.last_t_ns} ns: dropped")
             return
-        state = ros_io.state_from_msg(msg)
+        state = ros_io.vertical_from_msg(msg, self.six_dof)
         g = None
         if ros_io.all_finite(state):
             if self.last_t_ns is None and t_ns > 0:

@@ -198,6 +198,13 @@ class Plant:
         """Time of the current state [s]."""
         return self.k * self.p.dt
 
+    def vertical(self) -> State:
+        """The true (x, z, theta, u, w, q): the state itself."""
+        return self.state
+
+    def finite(self) -> bool:
+        return vehicle_finite(self.state)
+
     def step(self, tau_u: float, tau_q: float) -> State:
         """Integrate one control period with saturated, held inputs; return the new state."""
         self.state = plant_step(self.p, self.t, self.state, tau_u, tau_q)

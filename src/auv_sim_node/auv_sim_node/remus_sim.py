@@ -16,7 +16,7 @@ from typing import Any, Mapping, NamedTuple
 import numpy as np
 
 from auv_common.config import section
-from auv_vehicles import load_coefficients
+from auv_vehicles import coefficients_from_config
 from auv_vehicles.remus100 import (
     Actuators,
     RemusParams,
@@ -101,12 +101,6 @@ def sensor_tuple(cfg: Mapping[str, Any], what: str) -> State:
     return tuple(out)  # type: ignore[return-value]
 
 
-def coefficients_from_config(cfg: Mapping[str, Any]) -> dict[str, float]:
-    """The coefficient file ``remus.coefficients`` names ('': the packaged one)."""
-    name = str(cfg["remus.coefficients"])
-    return load_coefficients(name or None)
-
-
 def remus_sim_from_config(cfg: Mapping[str, Any],
                           coefficients: Mapping[str, float] | None = None) -> RemusSim:
     """The simulated vehicle of a validated flat config (``coefficients``: the true ones,
@@ -149,3 +143,47 @@ def remus_draws(cfg: Mapping[str, Any], n: int) -> np.ndarray:
     d = RemusDraws(cfg)
     return np.concatenate((d.noise.standard_normal((n, NOISE_COLUMNS)),
                            d.current.standard_normal((n, 1))), axis=1)
+
+
+class RemusPlant:
+    """The sim node's REMUS 100: true state, actuators, current variation and the run's step
+    counter k, with step k's random numbers drawn as the closed loop's row k."""
+
+    def __init__(self, sim: RemusSim, cfg: Mapping[str, Any]) -> None:
+        self.sim = sim
+        self.state, self.act, self.gm = remus_start(sim, cfg)
+        self.draws = RemusDraws(cfg)
+        self.row = self.draws.next()[None, :]  # step k's numbers, as row 0 of a draws table
+        self.rates = (0.0, 0.0)  # rad/s: the fins' mean rates over the last period
+        self.k = 0
+
+    @property
+    def t(self) -> float:
+        return self.k * self.sim.dt
+
+    def measured(self) -> State:
+        """What the sensors give at step k."""
+        return remus_measure(self.sim, self.state, white(self.row, 0))
+
+    def vertical(self) -> tuple[float, float, float, float, float, float]:
+        """The true (x, z, theta, u, w, q)."""
+        return vertical(self.state)
+
+    def finite(self) -> bool:
+        return remus_finite(self.state, self.act, self.gm)
+
+    def step(self, cmd: Actuators) -> State:
+        """One control period with the actuators driven toward ``cmd``; the new true state."""
+        before = self.act
+        self.state, self.act, self.gm = remus_advance(self.sim, self.t, self.state, self.act,
+                                                      self.gm, cmd, self.row[0, 12])
+        self.rates = ((self.act[0] - before[0]) / self.sim.dt,
+                      (self.act[1] - before[1]) / self.sim.dt)
+        self.k += 1
+        self.row = self.draws.next()[None, :]
+        return self.state
+
+
+def remus_plant_from_config(cfg: Mapping[str, Any]) -> RemusPlant:
+    """The sim node's REMUS 100 of a validated flat config, at its initial state."""
+    return RemusPlant(remus_sim_from_config(cfg), cfg)

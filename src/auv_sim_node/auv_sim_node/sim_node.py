@@ -1,6 +1,10 @@
 """sim_node: the true plant over DDS. Publishes /clock and /auv/state, applies /cmd/wrench.
 
-lockstep: publish state k, wait for the wrench stamped k, integrate to k+1.
+plant.model remus100 (docs/remus100.md): /auv/state is the measured 6-DOF state, the true one
+goes to /auv/state_true and the actuators' to /auv/actuators; the sim applies /cmd/actuators
+(a wrench is what the controller's law asked, not a command this vehicle takes).
+
+lockstep: publish state k, wait for the wrench (actuator command) stamped k, integrate to k+1.
 realtime: a wall timer advances the plant at ``sim.real_time_factor`` holding the last wrench.
 The run ends at ``scenario.duration`` (status "done") or on an envelope breach. A mission
 (a path with an end: waypoints) ends when /guidance/virtual_target reaches the end of the
@@ -19,15 +23,16 @@ from rclpy.duration import Duration
 from std_msgs.msg import String
 
 from auv_common import events, ros_io
-from auv_common.config import ConfigError
 from auv_common.exits import Exit
 from auv_common.paths import path_end, path_from_config
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_sim_node.pacing import WallPacer
 from auv_sim_node.plant import plant_from_config
+from auv_sim_node.remus_sim import remus_plant_from_config
 
-PARAMS = ("scenario", "sim", "plant", "disturbance", "initial", "path",
-          "controller.tau_u_max", "controller.tau_q_max")
+PARAMS = ("scenario", "sim", "plant", "disturbance", "initial", "path", "remus", "current",
+          "noise", "controller.tau_u_max", "controller.tau_q_max")
+PLANTS = {"paper": plant_from_config, "remus100": remus_plant_from_config}  # by plant.model
 MATCH_SETTLE = 0.5  # s wall between "subscribers matched" and the first state
 FIRST_RESEND = 0.1  # s wall: the first state is re-sent this often until it is answered
 STATUS_ACK_WAIT = 0.3  # s wall at most, for the acknowledgement of the last messages on exit
@@ -37,16 +42,14 @@ class SimNode(SuiteNode):
     def __init__(self) -> None:
         super().__init__(events.SIM)  # the name its /suite/events lines are parsed by
         cfg = declare_and_validate(self, PARAMS)
-        if cfg["plant.model"] != "paper":  # docs/remus100.md: the nodes are the next step
-            raise ConfigError(f"parameter 'plant.model' = {cfg['plant.model']!r}: sim_node "
-                              "runs 'paper' only so far; 'remus100' runs in auv-offline and "
-                              "auv-campaign", "plant.model")
-        self.plant = plant_from_config(cfg)
+        self.model = cfg["plant.model"]
+        self.actuated = self.model != "paper"  # the vehicle takes actuator commands
+        self.plant = PLANTS[self.model](cfg)
         path = path_from_config(cfg)  # a bad waypoint list stops the node here (exit 2)
         self.s_end = path_end(path)
         self.mission = math.isfinite(self.s_end)
         self.last_waypoint = len(getattr(path, "x", ())) - 1
-        self.pending: tuple[float, float] | None = None  # lockstep mission: wrench k, held
+        self.pending: tuple[float, ...] | None = None  # lockstep mission: command k, held
         self.target_s: float | None = None  # s of the virtual target stamped k
         self.mode = cfg["sim.mode"]
         self.dt_ns = int(round(cfg["sim.dt"] * 1e9))
@@ -59,19 +62,38 @@ class SimNode(SuiteNode):
         self.pub_clock = self.create_publisher(ros_io.Clock, ros_io.TOPIC_CLOCK,
                                                ros_io.QOS_PUBLISH)
         self.clock_out = ros_io.clock_msg(0)  # filled in place each step
-        self.state_out = ros_io.state_msg(0, (0.0,) * 6)
         self.pub_state = self.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE,
                                                ros_io.QOS_PUBLISH)
         self.pub_status = self.create_publisher(String, ros_io.TOPIC_STATUS, ros_io.QOS_LATCHED)
         self.create_subscription(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, self.on_wrench,
                                  ros_io.QOS_RELIABLE)
+        self.create_subscription(ros_io.JointState, ros_io.TOPIC_ACTUATOR_CMD,
+                                 self.on_actuators, ros_io.QOS_RELIABLE)
+        if self.actuated:
+            self.state_out = ros_io.state6_msg(0, (0.0,) * 12)
+            self.state_true_out = ros_io.state6_msg(0, (0.0,) * 12)
+            self.actuators_out = ros_io.actuators_msg(0, (0.0,) * 3)
+            self.pub_state_true = self.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE_TRUE,
+                                                        ros_io.QOS_PUBLISH)
+            self.pub_actuators = self.create_publisher(ros_io.JointState, ros_io.TOPIC_ACTUATORS,
+                                                       ros_io.QOS_PUBLISH)
+            self.command_topic, self.other_topic = ros_io.TOPIC_ACTUATOR_CMD, ros_io.TOPIC_WRENCH
+            self.command_name, self.commands_name = "actuator command", "actuator commands"
+        else:
+            self.state_out = ros_io.state_msg(0, (0.0,) * 6)
+            self.command_topic, self.other_topic = ros_io.TOPIC_WRENCH, ros_io.TOPIC_ACTUATOR_CMD
+            self.command_name, self.commands_name = "wrench", "wrenches"
+        self.other_seen = False  # a message on the command topic of the other kind of vehicle
+        self.mismatch_said = False
         if self.mission:
             self.create_subscription(ros_io.PointStamped, ros_io.TOPIC_VIRTUAL_TARGET,
                                      self.on_target, ros_io.QOS_RELIABLE)
         self.started = False
         self.started_wall = 0.0  # time.monotonic() of the first state
         self.matched_at: float | None = None
-        self.tau = (0.0, 0.0)  # held wrench (realtime), N and N m
+        # the held command (realtime; a non-finite one): the paper's wrench (N, N m) at zero,
+        # a REMUS 100's actuators (rad, rad, rad/s) where they are
+        self.held: tuple[float, ...] = tuple(self.plant.act) if self.actuated else (0.0, 0.0)
         self.wait_since = time.monotonic()
         self.warned = False
         self.answered = False  # lockstep: the loop has answered a state once
@@ -114,13 +136,22 @@ class SimNode(SuiteNode):
         t_ns = self.t_ns()
         if t_ns != self.sent_t_ns:  # a new step (not a re-publish): its wait starts here
             self.sent_t_ns, self.step_since = t_ns, time.monotonic()
-        self.pub_clock.publish(ros_io.fill_clock(self.clock_out, t_ns))
-        self.pub_state.publish(ros_io.fill_state(self.state_out, t_ns, self.plant.state))
+        if self.actuated:
+            self.pub_actuators.publish(ros_io.fill_actuators(self.actuators_out, t_ns,
+                                                             self.plant.act, self.plant.rates))
+            self.pub_state_true.publish(ros_io.fill_state6(self.state_true_out, t_ns,
+                                                           self.plant.state))
+            self.pub_clock.publish(ros_io.fill_clock(self.clock_out, t_ns))
+            self.pub_state.publish(ros_io.fill_state6(self.state_out, t_ns,
+                                                      self.plant.measured()))
+        else:
+            self.pub_clock.publish(ros_io.fill_clock(self.clock_out, t_ns))
+            self.pub_state.publish(ros_io.fill_state(self.state_out, t_ns, self.plant.state))
         self.wait_since = time.monotonic()
 
     def envelope_breach(self) -> str | None:
-        _, z, theta, *_ = self.plant.state
-        if not all(math.isfinite(v) for v in self.plant.state):
+        _, z, theta, *_ = self.plant.vertical()
+        if not self.plant.finite():
             return "state is not finite"
         if z < 0.0:
             return f"surface breached (depth {z:.3f} m < 0)"
@@ -130,15 +161,19 @@ class SimNode(SuiteNode):
             return f"|pitch| {abs(theta):.3f} rad beyond sim.max_pitch {self.max_pitch} rad"
         return None
 
-    def advance(self, tau_u: float, tau_q: float) -> None:
-        """Integrate one period; end the run at the duration or on an envelope breach."""
+    def advance(self, command: tuple[float, ...]) -> None:
+        """Integrate one period with ``command`` (the paper's (tau_u, tau_q), a REMUS 100's
+        actuators); end the run at the duration or on an envelope breach."""
         if not self.answered and self.mode == "lockstep":
             self.answered = True
             if self.resends:
                 self.get_logger().info(
                     f"first step answered after {time.monotonic() - self.step_since:.2f} s and "
                     f"{self.resends} re-sends of its state (the loop was still matching)")
-        self.plant.step(tau_u, tau_q)
+        if self.actuated:
+            self.plant.step(command)
+        else:
+            self.plant.step(*command)
         breach = self.envelope_breach()
         if breach is not None:
             self.get_logger().error(f"run aborted at t = {self.t_ns() * 1e-9:.2f} s: {breach}")
@@ -153,17 +188,18 @@ class SimNode(SuiteNode):
                     if self.mode == "realtime" else "")
             self.get_logger().info(f"scenario done at t = {t:.2f} s in {wall:.2f} s wall "
                                    f"({t / wall:.2f}x real time; "
-                                   f"{self.rejected} wrenches rejected{late})")
+                                   f"{self.rejected} {self.commands_name} rejected{late})")
             self.status(ros_io.STATUS_DONE)
             self.finish(Exit.OK)
 
     def complete(self, s: float) -> None:
         """The virtual target reached the end of the mission: end the run (exit 0)."""
-        x, z = self.plant.state[0], self.plant.state[1]
+        x, z = self.plant.vertical()[:2]
         t, wall = self.t_ns() * 1e-9, time.monotonic() - self.started_wall
         text = (f"mission complete at waypoint {self.last_waypoint} at t = {t:.2f} s "
                 f"(s = {s:.3f} of {self.s_end:.3f}; vehicle at x = {x:.2f} m, z = {z:.2f} m)")
-        self.get_logger().info(f"{text}, {wall:.2f} s wall; {self.rejected} wrenches rejected")
+        self.get_logger().info(f"{text}, {wall:.2f} s wall; {self.rejected} "
+                               f"{self.commands_name} rejected")
         self.status(f"{ros_io.STATUS_DONE}: {text}")
         self.finish(Exit.OK)
 
@@ -176,7 +212,7 @@ class SimNode(SuiteNode):
         if s >= self.s_end:
             self.complete(s)
             return
-        self.advance(*tau)
+        self.advance(tau)
         if not self.finished:
             self.publish_state()
 
@@ -195,6 +231,16 @@ class SimNode(SuiteNode):
             if left <= 0.0 or not pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))):
                 break
 
+    def say_mismatch(self) -> None:
+        """Where only the other kind of command came, name both topics (once)."""
+        if self.other_seen and not self.mismatch_said:
+            self.mismatch_said = True
+            takes = "actuator commands" if self.actuated else "wrenches"
+            text = (f"plant.model {self.model} takes {takes} on {self.command_topic}, but only "
+                    f"{self.other_topic} came: is the controller run for another plant.model?")
+            self.get_logger().error(text)
+            self.event(text)
+
     # -- callbacks -----------------------------------------------------------
     def on_watchdog(self) -> None:
         if self.finished:
@@ -207,7 +253,8 @@ class SimNode(SuiteNode):
         waited = now - self.step_since
         if waited > self.wrench_timeout:
             if self.abort_on_timeout:
-                text = (f"no wrench for t = {self.t_ns() * 1e-9:.2f} s within "
+                self.say_mismatch()
+                text = (f"no {self.command_name} for t = {self.t_ns() * 1e-9:.2f} s within "
                         f"sim.wrench_timeout = {self.wrench_timeout} s")
                 self.get_logger().error(f"run aborted: {text}")
                 self.event(text)
@@ -216,10 +263,11 @@ class SimNode(SuiteNode):
                 return
             if not self.warned:
                 self.get_logger().warning(
-                    f"no wrench for t = {self.t_ns() * 1e-9:.2f} s after {waited:.1f} s "
-                    "(wall); re-publishing the state and waiting")
+                    f"no {self.command_name} for t = {self.t_ns() * 1e-9:.2f} s after "
+                    f"{waited:.1f} s (wall); re-publishing the state and waiting")
                 self.event(f"wrench timeout at t_ns={self.t_ns()}")
                 self.warned = True
+                self.say_mismatch()
         # Until the loop has answered once, a writer or reader that matched after the first
         # state lost it (discovery is asymmetric, and slow on a loaded machine): re-send it
         # soon. Later a re-send follows a timeout only; guidance and controller answer a
@@ -229,29 +277,54 @@ class SimNode(SuiteNode):
             self.publish_state()
 
     def on_wrench(self, msg: ros_io.WrenchStamped) -> None:
-        if self.finished:
+        if self.actuated:  # the law's ask, published beside the actuator command
+            self.other_seen = True
             return
         tau = ros_io.wrench_from_msg(msg)
         if not ros_io.all_finite(tau):
             self.reject(f"non-finite wrench at t_ns={ros_io.stamp_ns(msg.header.stamp)}: "
                         "held at zero")
             tau = (0.0, 0.0)
-        if self.mode == "realtime":
-            self.tau = tau
+        self.on_command(ros_io.stamp_ns(msg.header.stamp), tau)
+
+    def on_actuators(self, msg: ros_io.JointState) -> None:
+        if not self.actuated:
+            self.other_seen = True
             return
-        if ros_io.stamp_ns(msg.header.stamp) != self.t_ns() or not self.started:
+        t_ns = ros_io.stamp_ns(msg.header.stamp)
+        try:
+            cmd = ros_io.actuators_from_msg(msg)
+        except ValueError as exc:
+            self.reject(f"{ros_io.TOPIC_ACTUATOR_CMD} at t_ns={t_ns}: {exc}; command held")
+            cmd = self.held
+        if not ros_io.all_finite(cmd):
+            self.reject(f"non-finite actuator command at t_ns={t_ns}: the last finite one held")
+            cmd = self.held
+        self.on_command(t_ns, cmd)
+
+    def on_command(self, t_ns: int, command: tuple[float, ...]) -> None:
+        """A finite command (the paper's wrench, a REMUS 100's actuators) stamped t_ns."""
+        if self.finished:
+            return
+        if self.actuated:
+            self.held = command  # a non-finite command later holds this one
+        if self.mode == "realtime":
+            self.held = command
+            return
+        if t_ns != self.t_ns() or not self.started:
             return  # an answer to an older state (e.g. a re-published one): ignore
         if self.warned:
             waited = time.monotonic() - self.step_since
-            self.get_logger().info(f"wrench received again after {waited:.2f} s; resuming")
+            self.get_logger().info(f"{self.command_name} received again after {waited:.2f} s; "
+                                   "resuming")
             # the sim's own account of the stall: a recorder's receipt times can be late
             self.pub_events.publish(String(data=events.wrench_wait(self.t_ns(), waited)))
             self.warned = False
         if self.mission:
-            self.pending = tau
+            self.pending = command
             self.try_advance()
             return
-        self.advance(*tau)
+        self.advance(command)
         if not self.finished:
             self.publish_state()
 
@@ -278,7 +351,7 @@ class SimNode(SuiteNode):
                 self.complete(self.target_s)
                 return
             self.publish_state()
-            self.advance(*self.tau)
+            self.advance(self.held)
 
 
 def main(args: list[str] | None = None) -> int:

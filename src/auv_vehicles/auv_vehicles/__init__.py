@@ -4,6 +4,10 @@
 is), :mod:`auv_vehicles.coefficients` the loader of its coefficient file ``remus100.yaml``.
 """
 
-from auv_vehicles.coefficients import DEFAULT_COEFFICIENTS, load_coefficients
+from auv_vehicles.coefficients import (
+    DEFAULT_COEFFICIENTS,
+    coefficients_from_config,
+    load_coefficients,
+)
 
-__all__ = ["DEFAULT_COEFFICIENTS", "load_coefficients"]
+__all__ = ["DEFAULT_COEFFICIENTS", "coefficients_from_config", "load_coefficients"]

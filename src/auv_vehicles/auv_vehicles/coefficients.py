@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any, Mapping
 
 import yaml
 
@@ -46,3 +47,9 @@ def load_coefficients(path: str | Path | None = None) -> dict[str, float]:
             raise ValueError(f"{path}: coefficient {key!r} is not finite: {value!r}")
         out[str(key)] = float(value)
     return out
+
+
+def coefficients_from_config(cfg: Mapping[str, Any]) -> dict[str, float]:
+    """The coefficient file a validated flat config names in ``remus.coefficients`` ('': the
+    packaged one)."""
+    return load_coefficients(str(cfg["remus.coefficients"]) or None)
