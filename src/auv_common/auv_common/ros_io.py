@@ -203,12 +203,17 @@ def fill_state(m: Odometry, t_ns: int, state: Sequence[float]) -> Odometry:
     return m
 
 
-def state_msg(t_ns: int, state: Sequence[float]) -> Odometry:
-    """A new Odometry of state (x, z, theta, u, w, q) (README: the topic table)."""
+def _odometry() -> Odometry:
+    """An Odometry of the vehicle: world_ned -> base_link_frd."""
     m = Odometry()
     m.header.frame_id = FRAME_WORLD
     m.child_frame_id = FRAME_BODY
-    return fill_state(m, t_ns, state)
+    return m
+
+
+def state_msg(t_ns: int, state: Sequence[float]) -> Odometry:
+    """A new Odometry of state (x, z, theta, u, w, q) (README: the topic table)."""
+    return fill_state(_odometry(), t_ns, state)
 
 
 def state_from_msg(m: Odometry) -> tuple[float, float, float, float, float, float]:
@@ -234,10 +239,7 @@ def fill_state6(m: Odometry, t_ns: int, s: Sequence[float]) -> Odometry:
 
 def state6_msg(t_ns: int, s: Sequence[float]) -> Odometry:
     """A new Odometry of a 6-DOF state."""
-    m = Odometry()
-    m.header.frame_id = FRAME_WORLD
-    m.child_frame_id = FRAME_BODY
-    return fill_state6(m, t_ns, s)
+    return fill_state6(_odometry(), t_ns, s)
 
 
 def state6_from_msg(m: Odometry) -> tuple[float, ...]:
