@@ -69,7 +69,12 @@ for law in smc fsmc robust; do
 done
 echo "study: evaluating bags" >&2
 rc=0
-(auv_clean_env; exec "$ROOT/.venv/bin/auv-evaluate" "$OUT/smc" "$OUT/fsmc" "$OUT/robust" --out "$OUT") \
+# another config than the paper's: its path gives the true path errors of a vehicle with
+# sensors (remus100) and the nearest-point errors
+EVAL_ARGS=()
+[ "$CONFIG" = "$ROOT/src/auv_bringup/config/paper_scenario.yaml" ] || EVAL_ARGS=(--config "$CONFIG")
+(auv_clean_env; exec "$ROOT/.venv/bin/auv-evaluate" "$OUT/smc" "$OUT/fsmc" "$OUT/robust" --out "$OUT" \
+   "${EVAL_ARGS[@]}") \
   > "$OUT/metrics_stdout.json" || rc=$?
 [ "$rc" = 0 ] || { echo "study: auv-evaluate failed (exit $rc); its messages are above" >&2; exit 1; }
 grep -v '^report:' "$OUT/metrics_stdout.json"

@@ -65,7 +65,7 @@ def test_remus_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path):
     noisy measurement of /auv/state_true."""
     from auv_common.config import load_params_file
     from auv_evaluation.bag import read_bag, trajectory
-    from auv_evaluation.closed_loop import run_closed_loop
+    from auv_evaluation.closed_loop import run_closed_loop, run_metrics
 
     bag, duration = tmp_path / "bag", 3.0
     p = runner.start("run_nodes", [RUN_NODES, "--config", REMUS, "--duration", str(duration),
@@ -97,10 +97,17 @@ def test_remus_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path):
     # auv-evaluate: the actuators' figure and the stern plane's figures of merit
     out = tmp_path / "eval"
     r = subprocess.run([str(VENV_BIN / "auv-evaluate"), str(bag), "--out", str(out),
-                        "--t-ss", "1"], capture_output=True, text=True, timeout=300)
+                        "--t-ss", "1", "--config", str(REMUS)],
+                       capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert (out / "fig11_actuators.png").read_bytes()[:4] == b"\x89PNG"
-    act = json.loads((out / "metrics.json").read_text())[0]["actuators"]
+    m = json.loads((out / "metrics.json").read_text())[0]
+    # with the run's path, the bag's metrics are auv-offline's: the true path errors
+    offline, _, _ = run_metrics(load_params_file(REMUS, {"scenario.duration": duration,
+                                                         "scenario.t_ss": 1.0}))
+    for key in ("s_e_max_ss", "iae_s_e", "final_depth_error", "tv_tau_q_ss"):
+        assert m[key] == pytest.approx(offline[key], rel=1e-9, abs=1e-12), key
+    act = m["actuators"]
     late = t["t"] >= 1.0
     assert act["delta_s_max"] == pytest.approx(np.max(np.abs(t["delta_s"][late])))
     assert act["delta_s_rate_median"] == pytest.approx(

@@ -25,7 +25,7 @@ import numpy as np
 import yaml
 
 from auv_common.config import ConfigError, load_params_file
-from auv_common.paths import path_from_config
+from auv_common.paths import frenet_errors, path_from_config, path_point
 from auv_evaluation.against_path import side_by_side, state_wrench_evaluation
 from auv_evaluation.bag import (
     GUIDANCE_TOPICS,
@@ -59,6 +59,16 @@ def _setting(info: Mapping[str, str], cfg: Mapping[str, Any] | None, name: str,
     return float(cfg[name]) if cfg is not None else default
 
 
+def true_path_errors(traj: Mapping[str, np.ndarray], path: Any) -> dict[str, np.ndarray]:
+    """A vehicle with sensors: x_e, z_e of eq. (9) at guidance's virtual target for the true
+    position, as auv-offline's metrics take them (auv_evaluation.remus_loop.vehicle_errors)."""
+    out = dict(traj)
+    errors = [frenet_errors(path_point(path, s), x, z)
+              for s, x, z in zip(traj["s"].tolist(), traj["x"].tolist(), traj["z"].tolist())]
+    out["x_e"], out["z_e"] = (np.array(col) for col in zip(*errors))
+    return out
+
+
 def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None,
                  recover: bool = False, cfg: Mapping[str, Any] | None = None,
                  rename: Mapping[str, str] | None = None) -> tuple[str, dict[str, Any], dict]:
@@ -83,7 +93,13 @@ def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None
             metrics, traj = _evaluate_state_wrench(contents, cfg, t_ss, U_d, label)
         else:
             traj = trajectory(contents)
+            if "delta_s" in traj and cfg is not None:
+                traj = true_path_errors(traj, path_from_config(cfg).params())
             metrics = compute_metrics(traj, label, t_ss, U_d)
+            if "delta_s" in traj:
+                metrics["path_errors"] = ("true (eq. 9 at the virtual target, --config's path)"
+                                          if cfg is not None else "guidance's, from the "
+                                          "measured state (--config FILE gives the true ones)")
             if cfg is not None:
                 metrics["nearest"] = side_by_side(traj, path_from_config(cfg),
                                                   float(cfg["guidance.s0"]), t_ss, U_d)
