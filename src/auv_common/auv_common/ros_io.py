@@ -254,9 +254,11 @@ def vertical_from_msg(m: Odometry, six_dof: bool) -> tuple[float, float, float, 
                                                              float]:
     """(x, z, theta, u, w, q) of an /auv/state message: the paper's (:func:`state_from_msg`)
     or, ``six_dof``, the vertical-plane part of a 6-DOF state."""
-    if not six_dof:
-        return state_from_msg(m)
-    s = state6_from_msg(m)
+    return vertical_part(state6_from_msg(m)) if six_dof else state_from_msg(m)
+
+
+def vertical_part(s: Sequence[float]) -> tuple[float, float, float, float, float, float]:
+    """(x, z, theta, u, w, q) of a 6-DOF state (x, y, z, phi, theta, psi, u, v, w, p, q, r)."""
     return s[0], s[2], s[4], s[6], s[8], s[10]
 
 

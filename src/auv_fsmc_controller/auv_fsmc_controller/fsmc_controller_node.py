@@ -104,7 +104,7 @@ class FsmcControllerNode(SuiteNode):
     def compute(self, t_ns: int, parts: dict[str, object]) -> None:
         msg = parts[ros_io.TOPIC_STATE]
         full = ros_io.state6_from_msg(msg) if self.actuated else ros_io.state_from_msg(msg)
-        state = (full[0], full[2], full[4], full[6], full[8], full[10]) if self.actuated else full
+        state = ros_io.vertical_part(full) if self.actuated else full
         ref = ros_io.ControllerReference(parts[ros_io.TOPIC_LOS], parts[ros_io.TOPIC_REFERENCE],
                                          parts[ros_io.TOPIC_FEEDFORWARD])
         act = ALL_STOP
