@@ -140,7 +140,7 @@ class RecorderNode(SuiteNode):
         if topic == ros_io.TOPIC_STATUS and self.done_at is None:
             self.sim_seen = True
             if deserialize_message(data, ros_io.String).data != ros_io.STATUS_RUNNING:
-                self.done_at = time.monotonic()
+                self.done_at = now
 
     def on_flush(self) -> None:
         self.flushed_at = time.monotonic()

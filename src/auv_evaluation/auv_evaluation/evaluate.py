@@ -93,16 +93,18 @@ def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None
             metrics, traj = _evaluate_state_wrench(contents, cfg, t_ss, U_d, label)
         else:
             traj = trajectory(contents)
-            if "delta_s" in traj and cfg is not None:
-                traj = true_path_errors(traj, path_from_config(cfg).params())
+            run_path = path_from_config(cfg) if cfg is not None else None
+            sensed = "delta_s" in traj  # a vehicle with sensors and actuators (remus100)
+            if sensed and run_path is not None:
+                traj = true_path_errors(traj, run_path.params())
             metrics = compute_metrics(traj, label, t_ss, U_d)
-            if "delta_s" in traj:
+            if sensed:
                 metrics["path_errors"] = ("true (eq. 9 at the virtual target, --config's path)"
                                           if cfg is not None else "guidance's, from the "
                                           "measured state (--config FILE gives the true ones)")
-            if cfg is not None:
-                metrics["nearest"] = side_by_side(traj, path_from_config(cfg),
-                                                  float(cfg["guidance.s0"]), t_ss, U_d)
+            if run_path is not None:
+                metrics["nearest"] = side_by_side(traj, run_path, float(cfg["guidance.s0"]),
+                                                  t_ss, U_d)
     except ValueError as exc:
         raise BagError(f"{path}: {exc}") from None
     if "delta_s" in traj:  # a vehicle with actuators: its limits from its coefficient file
