@@ -11,6 +11,7 @@ import subprocess
 
 import numpy as np
 import pytest
+import yaml
 
 from auv_common.exits import Exit
 from dds_helpers import PYTHON, ROOT, RUN_NODES, VENV_BIN, missing_steps, read_mcap
@@ -59,16 +60,26 @@ close_node(node)  # not at interpreter exit: docs/reliability.md #32
 """
 
 
+def _with_true_scales(path, scales: dict) -> None:
+    """The REMUS example with plant.scale.* set (the true plant's coefficients off the file's)."""
+    doc = yaml.safe_load(REMUS.read_text())
+    doc["/**"]["ros__parameters"]["plant"]["scale"] = scales
+    path.write_text(yaml.safe_dump(doc))
+
+
 def test_remus_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path):
-    """run_nodes.sh on the REMUS example: the bag's true states and the law's wrenches are
-    auv-offline's to 1e-12, every step of the actuated topics is in it, and /auv/state is the
-    noisy measurement of /auv/state_true."""
+    """run_nodes.sh on the REMUS example with true-plant scales: the bag's true states, the
+    law's wrenches and the actuators are auv-offline's to 1e-12 (the sim scales the plant, the
+    controller's allocation keeps the file's model), every step of the actuated topics is in
+    it, and /auv/state is the noisy measurement of /auv/state_true."""
     from auv_common.config import load_params_file
     from auv_evaluation.bag import read_bag, trajectory
     from auv_evaluation.closed_loop import run_closed_loop, run_metrics
 
     bag, duration = tmp_path / "bag", 3.0
-    p = runner.start("run_nodes", [RUN_NODES, "--config", REMUS, "--duration", str(duration),
+    config = tmp_path / "scaled.yaml"
+    _with_true_scales(config, {"CL_delta_s": 0.85, "M_qdot": 1.15, "KT_0": 0.9})
+    p = runner.start("run_nodes", [RUN_NODES, "--config", config, "--duration", str(duration),
                                    "--record", bag])
     assert runner.wait(p, 300) and p.rc == 0, runner.logs()
     contents = read_bag(bag)
@@ -77,11 +88,14 @@ def test_remus_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path):
         assert missing_steps(contents, n, [topic]) == {}, topic
     assert missing_steps(contents, n - 1, ["/cmd/actuators", "/cmd/wrench"]) == {}
     t = trajectory(contents)
-    ref = run_closed_loop(load_params_file(REMUS, {"scenario.duration": duration}))
+    ref = run_closed_loop(load_params_file(config, {"scenario.duration": duration}))
+    unscaled = run_closed_loop(load_params_file(REMUS, {"scenario.duration": duration}))
     assert len(t["t"]) == len(ref["t"]) == n
-    for col in ("x", "z", "theta", "u", "w", "q", "tau_u", "tau_q", "s", "nu_los", "q_d"):
+    for col in ("x", "z", "theta", "u", "w", "q", "tau_u", "tau_q", "s", "nu_los", "q_d",
+                "delta_r", "delta_s", "n", "delta_r_dot", "delta_s_dot"):
         scale = max(1.0, float(np.max(np.abs(ref[col]))))
         assert np.max(np.abs(t[col] - ref[col])) <= 1e-12 * scale, col
+    assert np.max(np.abs(unscaled["delta_s"] - ref["delta_s"])) > 1e-4  # the scales acted
     # the fins moved, within their limits, and the propeller turned
     assert 0.0 < np.max(np.abs(t["delta_s"])) <= np.radians(15.0) + 1e-12
     assert np.all(t["n"] > 0.0)
@@ -97,17 +111,19 @@ def test_remus_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path):
     # auv-evaluate: the actuators' figure and the stern plane's figures of merit
     out = tmp_path / "eval"
     r = subprocess.run([str(VENV_BIN / "auv-evaluate"), str(bag), "--out", str(out),
-                        "--t-ss", "1", "--config", str(REMUS)],
+                        "--t-ss", "1", "--config", str(config)],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert (out / "fig11_actuators.png").read_bytes()[:4] == b"\x89PNG"
     m = json.loads((out / "metrics.json").read_text())[0]
     # with the run's path, the bag's metrics are auv-offline's: the true path errors
-    offline, _, _ = run_metrics(load_params_file(REMUS, {"scenario.duration": duration,
-                                                         "scenario.t_ss": 1.0}))
+    offline, _, _ = run_metrics(load_params_file(config, {"scenario.duration": duration,
+                                                          "scenario.t_ss": 1.0}))
     for key in ("s_e_max_ss", "iae_s_e", "final_depth_error", "tv_tau_q_ss"):
         assert m[key] == pytest.approx(offline[key], rel=1e-9, abs=1e-12), key
     act = m["actuators"]
+    for key in ("delta_s_max", "stern_plane_at_limit_fraction", "delta_s_rate_median"):
+        assert act[key] == pytest.approx(offline[key], rel=1e-9, abs=1e-12), key
     late = t["t"] >= 1.0
     assert act["delta_s_max"] == pytest.approx(np.max(np.abs(t["delta_s"][late])))
     assert act["delta_s_rate_median"] == pytest.approx(

@@ -25,8 +25,8 @@ from auv_campaign import report
 from auv_campaign.runner import MAX_CHUNK, auto_chunk_size, execute, plan_chunks
 from auv_campaign.sampling import LAW_SETS, Campaign, load_campaign
 from auv_common.config import ConfigError
-from auv_evaluation.closed_loop import run_closed_loop
-from auv_evaluation.metrics import compute_metrics, spec_failures
+from auv_evaluation.closed_loop import run_metrics
+from auv_evaluation.vehicles import failures
 
 
 def _machine() -> str:
@@ -57,11 +57,10 @@ def rerun_trial(campaign: Campaign, trial: int) -> list[dict[str, Any]]:
     cfg = campaign.config(trial)
     out = []
     for law in campaign.laws:
-        traj = run_closed_loop(cfg, law)
-        m = compute_metrics(traj, law, float(cfg["scenario.t_ss"]), float(cfg["guidance.U_d"]))
-        m["spec_failures"] = spec_failures(m)
-        if len(traj["t"]) < int(round(cfg["scenario.duration"] / cfg["sim.dt"])) + 1:
-            m["spec_failures"].insert(0, f"diverged at t = {traj['t'][-1]:.2f} s")
+        m, t_end, ending = run_metrics(cfg, law)
+        m["spec_failures"] = failures(m, str(cfg["plant.model"]))
+        if ending == "diverged":
+            m["spec_failures"].insert(0, f"diverged at t = {t_end:.2f} s")
         out.append({"trial": trial, "law": law, "metrics": m,
                     "draw": campaign.draw(trial),
                     "auv_offline": offline_command(campaign, trial, law)})
@@ -125,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
     figures = [] if args.no_plots else report.write_figures(out, campaign, records, summ)
     report.write_json(out / "campaign.json", campaign, records, info, summ)
     report.write_markdown(out / "campaign.md", campaign, records, info, figures, summ)
-    print("\n".join(report.headline_table(summ)))
+    print("\n".join(report.headline_table(summ, report.spec(campaign))))
     print(f"{len(records)} runs in {wall:.1f} s ({info['us_per_trial_step']:.3f} µs per "
           f"trial-step, {where})")
     print(f"report: {out / 'campaign.md'}")

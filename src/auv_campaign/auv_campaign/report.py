@@ -1,9 +1,10 @@
 """Campaign report: campaign.json (per trial), campaign.md (rates, percentiles, worst trials), PNGs.
 
-Success of a trial = the paper's bounds (:data:`auv_evaluation.metrics.PAPER_BOUNDS`,
-docs/paper_notes.md) all met (and no divergence). The most influential parameter of a law is
-the sampled parameter with the largest |Spearman rank correlation| with s_e_max_ss over that
-law's trials.
+Success of a trial = its vehicle's bounds all met (and no divergence): the paper's
+(:data:`auv_evaluation.metrics.PAPER_BOUNDS`, docs/paper_notes.md) or the REMUS 100's
+(:data:`auv_evaluation.metrics.REMUS_BOUNDS`, docs/remus100.md). The most influential
+parameter of a law is the sampled parameter with the largest |Spearman rank correlation| with
+s_e_max_ss over that law's trials.
 """
 
 from __future__ import annotations
@@ -20,13 +21,16 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from auv_campaign.sampling import Campaign
-from auv_evaluation.metrics import METRIC_ARRAYS, PAPER_BOUNDS
+from auv_evaluation.metrics import METRIC_ARRAYS
+from auv_evaluation.vehicles import Vehicle, meets, vehicle
 
 Record = Mapping[str, Any]
 
 PERCENTILES = (5, 25, 50, 75, 95, 99)
 BOUND_LABELS = {"s_e_max_ss": "s_e < 0.05 m", "nu_e_max_ss": "\\|ν_e\\| < 0.01 rad",
-                "U_e_max_ss": "\\|U_e\\| < 0.05 m/s", "final_depth_error": "final depth < 0.05 m"}
+                "U_e_max_ss": "\\|U_e\\| < 0.05 m/s", "final_depth_error": "final depth < 0.05 m",
+                "stern_plane_at_limit_fraction": "stern plane never at its limit",
+                "delta_s_rate_median_of_limit": "median stern-plane rate ≤ 20 % of its limit"}
 PCT_METRICS = (("s_e_max_ss", "max s_e, t ≥ t_ss [m]"),
                ("tv_tau_u_ss", "total variation rate of τ_u, t ≥ t_ss [N/s]"),
                ("tv_tau_q_ss", "total variation rate of τ_q, t ≥ t_ss [N·m/s]"))
@@ -105,9 +109,15 @@ def failure_mode(r: Record) -> str | None:
     return "tracks, misses a bound"
 
 
+def spec(campaign: Campaign) -> Vehicle:
+    """The campaign's vehicle: its bounds, how they are met and what they are called."""
+    return vehicle(str(campaign.base["plant.model"]))
+
+
 def summary(campaign: Campaign, records: Sequence[Record]) -> dict[str, Any]:
     """Per-law success rates, per-bound pass rates, percentiles and sensitivities."""
     out: dict[str, Any] = {}
+    v = spec(campaign)
     names = campaign.random_names
     for law, recs in by_law(records).items():
         n = len(recs)
@@ -118,8 +128,9 @@ def summary(campaign: Campaign, records: Sequence[Record]) -> dict[str, Any]:
         out[law] = {
             "trials": n, "successes": k, "success_rate": k / n if n else 0.0,
             "success_ci95": [lo, hi],
-            "bound_pass_rate": {b: float(np.mean([float(r[b]) < lim for r in recs]))
-                                for b, lim in PAPER_BOUNDS.items()},
+            "bound_pass_rate": {b: float(np.mean([meets(float(r[b]), lim, v.inclusive)
+                                                  for r in recs]))
+                                for b, lim in v.bounds.items()},
             "diverged": int(sum(bool(r["diverged"]) for r in recs)),
             "failure_modes": {mode: sum(failure_mode(r) == mode for r in recs)
                               for mode in ("diverged", "lost control",
@@ -137,9 +148,11 @@ def summary(campaign: Campaign, records: Sequence[Record]) -> dict[str, Any]:
     return out
 
 
-def severity(r: Record) -> float:
-    """Largest metric / bound over the paper's bounds (>= 1 fails; inf if diverged early)."""
-    return max(float(r[b]) / lim for b, lim in PAPER_BOUNDS.items())
+def severity(r: Record, bounds: Mapping[str, float]) -> float:
+    """Largest metric / bound over ``bounds`` (> 1 fails, and 1 where a bound is met only
+    below it; inf if diverged early or a zero bound is exceeded)."""
+    return max(float(r[b]) / lim if lim > 0 else (math.inf if float(r[b]) > 0 else 0.0)
+               for b, lim in bounds.items())
 
 
 def reproduce_command(campaign: Campaign, trial: int, law: str) -> str:
@@ -191,7 +204,8 @@ def write_json(path: Path, campaign: Campaign, records: Sequence[Record],
                      "trials": campaign.n_trials, "laws": list(campaign.laws),
                      "overrides": campaign.overrides,
                      "parameters": {d.name: d.describe() for d in campaign.parameters},
-                     "spec_bounds": PAPER_BOUNDS},
+                     "spec_bounds": dict(spec(campaign).bounds),
+                     "spec_inclusive": spec(campaign).inclusive},
         "run": dict(info),
         "summary": summ,
         "trials": [_json_record(r) for r in records],
@@ -205,16 +219,21 @@ def _fmt(v: float) -> str:
     return f"{v:.3g}"
 
 
-def headline_table(summ: Mapping[str, Any]) -> list[str]:
-    """Markdown rows: success rate of each law against the paper's bounds."""
-    rows = ["| law | trials | success (all the paper's bounds) | 95 % CI | "
-            + " | ".join(BOUND_LABELS[b] for b in PAPER_BOUNDS) + " | diverged |",
-            "|:---|---:|---:|:---:|" + "---:|" * len(PAPER_BOUNDS) + "---:|"]
+def bound_label(name: str, inclusive: bool) -> str:
+    """A bound's column label, with ≤ where it is met at the bound."""
+    return BOUND_LABELS[name].replace(" < ", " ≤ ") if inclusive else BOUND_LABELS[name]
+
+
+def headline_table(summ: Mapping[str, Any], v: Vehicle) -> list[str]:
+    """Markdown rows: success rate of each law against the vehicle's bounds."""
+    rows = [f"| law | trials | success (all {v.bounds_name}) | 95 % CI | "
+            + " | ".join(bound_label(b, v.inclusive) for b in v.bounds) + " | diverged |",
+            "|:---|---:|---:|:---:|" + "---:|" * len(v.bounds) + "---:|"]
     for law, s in summ.items():
         lo, hi = s["success_ci95"]
         rows.append(f"| {law.upper()} | {s['trials']} | **{100 * s['success_rate']:.1f} %** "
                     f"| {100 * lo:.1f}–{100 * hi:.1f} % | "
-                    + " | ".join(f"{100 * s['bound_pass_rate'][b]:.1f} %" for b in PAPER_BOUNDS)
+                    + " | ".join(f"{100 * s['bound_pass_rate'][b]:.1f} %" for b in v.bounds)
                     + f" | {s['diverged']} |")
     return rows
 
@@ -224,6 +243,7 @@ def write_markdown(path: Path, campaign: Campaign, records: Sequence[Record],
                    summ: Mapping[str, Any]) -> None:
     """campaign.md: headline rates, uncertainties, percentiles, sensitivity, worst trials."""
     laws = list(summ)
+    v = spec(campaign)
     L: list[str] = [f"# Robustness campaign: {campaign.name}", ""]
     L += [f"`{info['command']}`", "",
           f"Base config `{campaign.base_path}`; {campaign.n_trials} draws × "
@@ -232,13 +252,13 @@ def write_markdown(path: Path, campaign: Campaign, records: Sequence[Record],
           f"seed {campaign.seed}. Ran {info['date']} on {info['machine']}: "
           f"{info['wall_s']:.1f} s wall with {info['where']} "
           f"({info['us_per_trial_step']:.3f} µs per trial-step).", "",
-          "## Success rate against the paper's bounds", "",
+          f"## Success rate against {v.bounds_name}", "",
           f"A trial succeeds when every bound holds after t_ss = "
           f"{campaign.base['scenario.t_ss']:g} s (and the state stays finite).", ""]
-    L += headline_table(summ)
+    L += headline_table(summ, v)
     L += ["", f"Failure modes: *lost control* = max \\|ν_e\\| after t_ss ≥ {LOST_NU_E} rad "
           "(the vehicle pitched away from the path or tumbled); *tracks, misses a bound* = "
-          "follows the path with an error above one of the paper's bounds.", "",
+          f"follows the path but misses one of {v.bounds_name}.", "",
           "| law | diverged | lost control (median saturated share) | tracks, misses a bound |",
           "|:---|---:|---:|---:|"]
     for law, s in summ.items():
@@ -272,17 +292,18 @@ def write_markdown(path: Path, campaign: Campaign, records: Sequence[Record],
         L.append(f"| `{p}` | " + " | ".join(f"{summ[law]['spearman_s_e_max_ss'][p]:+.3f}"
                                              for law in laws) + " |")
     L += ["", "## Worst trials", "",
-          "Ranked by the largest metric / bound ratio over the paper's bounds (≥ 1 fails). "
+          f"Ranked by the largest metric / bound ratio over {v.bounds_name} "
+          f"({'> 1' if v.inclusive else '≥ 1'} fails). "
           "Each command re-runs the draw with the scalar loop (`auv-offline`'s) and prints its "
           "metrics; the full draws are in `campaign.json`.", ""]
     for law, recs in by_law(records).items():
-        worst = sorted(recs, key=lambda r: (-severity(r), r["trial"]))[:10]
+        worst = sorted(recs, key=lambda r: (-severity(r, v.bounds), r["trial"]))[:10]
         L += [f"### {law.upper()}", "",
               "| trial | worst ratio | max s_e [m] | max \\|ν_e\\| [rad] | max \\|U_e\\| [m/s] "
               "| final depth err [m] | largest deviations of the draw | reproduce |",
               "|---:|---:|---:|---:|---:|---:|:---|:---|"]
         for r in worst:
-            L.append(f"| {r['trial']} | {_fmt(severity(r))} | {_fmt(r['s_e_max_ss'])} | "
+            L.append(f"| {r['trial']} | {_fmt(severity(r, v.bounds))} | {_fmt(r['s_e_max_ss'])} | "
                      f"{_fmt(r['nu_e_max_ss'])} | {_fmt(r['U_e_max_ss'])} | "
                      f"{_fmt(r['final_depth_error'])} | {_draw_text(campaign, r['draw'], 4)} | "
                      f"`{reproduce_command(campaign, r['trial'], law)}` |")
@@ -325,6 +346,8 @@ def write_figures(out: Path, campaign: Campaign, records: Sequence[Record],
                   summ: Mapping[str, Any]) -> list[str]:
     """Histograms of s_e_max_ss and of the chattering figures; s_e_max_ss vs the top parameter."""
     groups = by_law(records)
+    veh = spec(campaign)
+    s_e_bound = veh.bounds["s_e_max_ss"]
     with rc_context(RC):
         fig = _canvas((7.5, 4.5))
         ax = fig.add_subplot()
@@ -335,8 +358,7 @@ def write_figures(out: Path, campaign: Campaign, records: Sequence[Record],
             ax.hist(v, bins=bins, histtype="stepfilled", alpha=0.45,
                     color=COLORS.get(law, "tab:gray"), edgecolor=COLORS.get(law, "tab:gray"),
                     label=f"{law.upper()} (success {rate:.1f} %)")
-        ax.axvline(PAPER_BOUNDS["s_e_max_ss"], color="k", ls="--", lw=1,
-                   label="the paper's bound 0.05 m")
+        ax.axvline(s_e_bound, color="k", ls="--", lw=1, label=f"the bound {s_e_bound:g} m")
         ax.set_xscale("log")
         ax.set_xlabel("max s_e after t_ss [m] (log scale)")
         ax.set_ylabel("trials")
@@ -373,9 +395,9 @@ def write_figures(out: Path, campaign: Campaign, records: Sequence[Record],
             y = _metric(recs, "s_e_max_ss")
             ok = np.array([bool(r["success"]) for r in recs])
             ax.scatter(x[ok], y[ok], s=6, color=COLORS.get(law, "tab:gray"), alpha=0.6,
-                       label="meets the paper's bounds")
+                       label=f"meets {veh.bounds_name}")
             ax.scatter(x[~ok], y[~ok], s=10, color="k", marker="x", alpha=0.7, label="fails")
-            ax.axhline(PAPER_BOUNDS["s_e_max_ss"], color="k", ls="--", lw=1)
+            ax.axhline(s_e_bound, color="k", ls="--", lw=1)
             ax.set_yscale("log")
             ax.set_xlabel(f"{p} (Spearman ρ = {sens[p]:+.2f})")
             ax.set_ylabel("max s_e after t_ss [m]")

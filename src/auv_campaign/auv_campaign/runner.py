@@ -20,7 +20,8 @@ from typing import Any, Callable, Iterable, Sequence, TextIO
 from auv_campaign.sampling import Campaign, CampaignError, trial_config
 from auv_common.config import ConfigError
 from auv_evaluation.closed_loop import run_metrics
-from auv_evaluation.metrics import METRIC_ARRAYS, PAPER_BOUNDS, spec_failures
+from auv_evaluation.metrics import METRIC_ARRAYS
+from auv_evaluation.vehicles import failures, vehicle
 
 MAX_CHUNK = 500  # trials per chunk: small enough to spread over the workers and report often
 
@@ -41,15 +42,17 @@ class Chunk:
 
 
 def trial_record(trial: int, law: str, draw: dict[str, float], metrics: dict[str, Any],
-                 t_end: float, ending: str) -> dict[str, Any]:
-    """One trial's record: its metrics, how it ended and its verdict against the bounds."""
+                 t_end: float, ending: str, model: str = "paper") -> dict[str, Any]:
+    """One trial's record: its metrics, how it ended and its verdict against the bounds of
+    its vehicle (``model``: plant.model)."""
     rec: dict[str, Any] = {"trial": trial, "law": law}
-    rec.update({key: metrics[key] for key in ("t_ss", *METRIC_ARRAYS)})
+    bounds = vehicle(model).bounds
+    rec.update({key: metrics[key] for key in dict.fromkeys(("t_ss", *METRIC_ARRAYS, *bounds))})
     diverged = ending == "diverged"
     rec["diverged"] = diverged
     rec["t_end"] = t_end
-    fails = spec_failures(metrics) if all(math.isfinite(metrics[b]) for b in PAPER_BOUNDS) \
-        else [f"{b} = {metrics[b]}" for b in PAPER_BOUNDS if not math.isfinite(metrics[b])]
+    fails = failures(metrics, model) if all(math.isfinite(metrics[b]) for b in bounds) \
+        else [f"{b} = {metrics[b]}" for b in bounds if not math.isfinite(metrics[b])]
     if diverged:
         fails = [f"diverged at t = {t_end:.2f} s", *fails]
     rec["spec_failures"] = fails
@@ -70,7 +73,8 @@ def run_chunk(chunk: Chunk, progress: Callable[[int], None] | None = None
             raise CampaignError(f"trial {k}: {exc}") from None
         for law in chunk.laws:
             metrics, t_end, ending = run_metrics(cfg, law)
-            out.append(trial_record(k, law, draw, metrics, t_end, ending))
+            out.append(trial_record(k, law, draw, metrics, t_end, ending,
+                                    str(cfg["plant.model"])))
         if progress is not None:
             progress(steps * len(chunk.laws))
     return out

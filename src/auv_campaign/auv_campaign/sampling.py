@@ -58,11 +58,13 @@ from auv_common.paths import path_from_config
 COMMON = ("scenario.duration", "scenario.t_ss", "sim.dt", "sim.substeps", "path.type")
 LAWS = SCHEMA["controller.law"].choices
 # Parameters a campaign may sample: the float parameters that the closed loop reads,
-# except those every trial shares.
+# except those every trial shares, and the seeds of the random inputs (an integer draw is
+# rounded down: a seed per trial from {dist: uniform, low, high}).
 SAMPLEABLE = tuple(name for name, spec in SCHEMA.items()
-                   if spec.kind is float and name not in COMMON
+                   if (spec.kind is float or name.endswith(".seed")) and name not in COMMON
                    and name.split(".")[0] in ("plant", "nominal", "disturbance", "initial",
-                                              "path", "guidance", "controller", "fuzzy"))
+                                              "path", "guidance", "controller", "fuzzy",
+                                              "current", "noise", "allocation"))
 KEYS = {"name", "base", "seed", "trials", "law", "duration", "overrides", "parameters"}
 LAW_SETS = {"both": ("smc", "fsmc"), "all": ("smc", "fsmc", "robust"),
             **{law: (law,) for law in LAWS}}
@@ -210,18 +212,23 @@ def parse_distribution(name: str, spec: Any) -> Distribution:
     raise CampaignError(f"{where}: dist must be uniform, normal or fixed, got {kind!r}")
 
 
-def expand_names(pattern: str) -> list[str]:
-    """Sampleable parameter names matching an exact name or an fnmatch pattern."""
+def expand_names(pattern: str, base: Mapping[str, Any] | None = None) -> list[str]:
+    """Sampleable parameter names matching an exact name or an fnmatch pattern; with ``base``
+    (a validated config), only those of its vehicle (plant.model)."""
+    model = f" of plant.model '{base['plant.model']}'" if base is not None else ""
     if pattern in SCHEMA:
         if pattern not in SAMPLEABLE:
             raise CampaignError(f"parameters: '{pattern}' cannot vary per trial (the time grid, "
                                 "path type and integer/string parameters are per campaign; "
                                 "put it under overrides)")
+        if base is not None and pattern not in base:
+            raise CampaignError(f"parameters: '{pattern}' is not a parameter{model}")
         return [pattern]
-    names = [n for n in SAMPLEABLE if fnmatch.fnmatchcase(n, pattern)]
+    names = [n for n in SAMPLEABLE if fnmatch.fnmatchcase(n, pattern)
+             and (base is None or n in base)]
     if not names:
         raise CampaignError(f"parameters: '{pattern}' matches no sampleable parameter of the "
-                            "config schema")
+                            f"config schema{model}")
     return names
 
 
@@ -267,7 +274,8 @@ class Campaign:
             value = {"abs": x, "factor": base * x, "offset": base + x}[d.mode]
             if d.clip is not None:
                 value = min(d.clip[1], max(d.clip[0], value))
-            out[d.name] = value
+            integer = d.name in SCHEMA and SCHEMA[d.name].kind is int
+            out[d.name] = float(math.floor(value)) if integer else value
         return out
 
     def config(self, trial: int, draw: Mapping[str, float] | None = None) -> dict[str, Any]:
@@ -350,7 +358,7 @@ def load_campaign(path: str | Path, *, trials: int | None = None, seed: int | No
     seen: dict[str, str] = {}
     for pattern, spec in params.items():
         elements = indexed_names(str(pattern), base)
-        for name in elements if elements is not None else expand_names(str(pattern)):
+        for name in elements if elements is not None else expand_names(str(pattern), base):
             if elements is not None:  # the element's base value, for draws and reports
                 m = INDEXED.match(name)
                 base[name] = float(base[m["name"]][int(m["index"])])

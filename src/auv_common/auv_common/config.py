@@ -40,6 +40,7 @@ class ParamSpec:
     choices: tuple[str, ...] = ()
     item: str = "element"  # list: what one entry is, for error messages
     model: str = ""  # required only where plant.model is this vehicle ("": always)
+    default: float | None = None  # where it is required: the value when a file leaves it out
 
     def range_text(self) -> str:
         if self.choices:
@@ -100,6 +101,18 @@ def _coeffs(prefix: str, what: str, model: str = "") -> list[ParamSpec]:
     ]
 
 
+# The REMUS 100's hydrodynamic coefficients that the true plant may scale (plant.scale.<name>:
+# the coefficient file's value times this; the controller's allocation keeps the file's). Added
+# mass, hull lift and drag, cross-flow drag, linear damping, fin lift and the propeller; not the
+# mass properties, geometry, actuator limits or modelling switches (docs/remus100.md). Y_rdot
+# scales N_vdot and Z_qdot scales M_wdot with it (M_A stays symmetric).
+REMUS_SCALED = ("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot", "Y_rdot", "Z_qdot",
+                "planform_ratio", "Cd_axial", "oswald", "Cd_crossflow_y", "Cd_crossflow_z",
+                "K_pp", "T_surge", "T_sway", "T_heave", "zeta_roll", "zeta_pitch", "T_yaw",
+                "fade_surge", "fade_sway", "fade_heave", "CL_delta_r", "CL_delta_s", "t_prop",
+                "wake", "KT_0", "KQ_0", "KT_max", "KQ_max", "roll_torque_gain")
+
+
 def _remus_specs() -> list[ParamSpec]:
     """The parameters of plant.model 'remus100' (docs/remus100.md), required only for it."""
     r = dict(model="remus100")
@@ -132,6 +145,10 @@ def _remus_specs() -> list[ParamSpec]:
                                f"sensor noise: white noise std of {what} [{unit}]", **nonneg))
         specs.append(ParamSpec(f"noise.{what}_bias", float,
                                f"sensor noise: constant bias of {what} [{unit}]", **r))
+    specs.extend(ParamSpec(f"plant.scale.{name}", float, f"true plant: coefficient {name} of "
+                           "remus.coefficients times this (default 1; the allocation keeps "
+                           "the file's)", lo=0.0, lo_open=True, hi=10.0, default=1.0, **r)
+                 for name in REMUS_SCALED)
     return specs
 
 
@@ -287,6 +304,9 @@ def validate(values: Mapping[str, Any], names: Iterable[str] | None = None,
     out: dict[str, Any] = {}
     for name in wanted:
         if name not in values and not required(schema[name], values):
+            continue
+        if name not in values and schema[name].default is not None:
+            out[name] = schema[name].default
             continue
         if name not in values:
             raise ConfigError(f"parameter '{name}' is missing ({schema[name].description})",

@@ -10,6 +10,7 @@ import yaml
 
 from auv_common.config import (
     FILE_PARAMS,
+    REMUS_SCALED,
     SCHEMA,
     ConfigError,
     default_config_path,
@@ -258,3 +259,23 @@ def test_a_vehicles_parameters_are_required_only_for_it(paper_cfg):
     assert given["current.speed"] == 0.3
     with pytest.raises(ConfigError, match="'current.speed' = -0.3"):
         validate({**paper_cfg, "current.speed": -0.3})
+
+
+def test_true_plant_scales_default_to_one_and_are_checked(paper_cfg):
+    """plant.scale.* (REMUS only): 1 where a file leaves them out, absent for the paper's
+    vehicle, a bad factor named; a default is only ever that identity."""
+    assert {spec.default for spec in SCHEMA.values()} == {None, 1.0}
+    assert not any(n.startswith("plant.scale.") for n in paper_cfg)
+    remus = {**paper_cfg, "plant.model": "remus100", "remus.coefficients": "",
+             "current.speed": 0.0, "current.direction": 0.0, "current.vertical": 0.0,
+             "current.gm_mu": 0.0, "current.gm_sigma": 0.0, "current.seed": 1,
+             "noise.seed": 1, "allocation.k_psi": 1.0, "allocation.k_r": 1.0,
+             "allocation.u_min": 0.3,
+             **{f"noise.{w}_{k}": 0.0 for w in ("position", "depth", "attitude", "rate",
+                                                "speed") for k in ("std", "bias")}}
+    got = validate(remus)
+    assert {n: v for n, v in got.items() if n.startswith("plant.scale.")} == {
+        f"plant.scale.{n}": 1.0 for n in REMUS_SCALED}
+    assert validate({**remus, "plant.scale.CL_delta_s": 0.8})["plant.scale.CL_delta_s"] == 0.8
+    with pytest.raises(ConfigError, match=r"'plant.scale.M_qdot' = 0.0: out of range"):
+        validate({**remus, "plant.scale.M_qdot": 0.0})

@@ -69,6 +69,12 @@ def vehicle_step(p: Any, t: float, v: Any, y: Any, tau_u: float, tau_q: float, d
     raise NotImplementedError("closed_loop runs with a vehicle bound in: use engine(law)")
 
 
+def vehicle_log(p: Any, v: Any, log: np.ndarray, k: int, col: int) -> None:
+    """Write the vehicle's own log columns (Vehicle.columns; none for the paper's) into row k
+    from column col: bound per vehicle."""
+    raise NotImplementedError("closed_loop runs with a vehicle bound in: use engine(law)")
+
+
 def vehicle_finite(v: Any) -> bool:
     """Whether the vehicle state is finite: bound per vehicle."""
     raise NotImplementedError("closed_loop runs with a vehicle bound in: use engine(law)")
@@ -107,6 +113,7 @@ def closed_loop(plant: Any, path: PathParams, guide: GuidanceParams, law: Any,
             row = log_row(t, x, g, c)
             for j in range(len(row)):
                 log[k, j] = row[j]
+            vehicle_log(plant, v, log, k, len(row))
         if k == n - 1:
             break
         if g.s >= path.s_end:
@@ -124,8 +131,8 @@ def engine(law: str, mode: str | None = None, vehicle_name: str = "paper"
     return _engine(law, mode or engine_mode(), vehicle_name)
 
 
-VEHICLE_FUNCTIONS = ("vehicle_measure", "vehicle_vertical", "vehicle_step", "vehicle_finite",
-                     "vehicle_errors")
+VEHICLE_FUNCTIONS = ("vehicle_measure", "vehicle_vertical", "vehicle_step", "vehicle_log",
+                     "vehicle_finite", "vehicle_errors")
 
 
 def bindings(law: str, vehicle_name: str = "paper") -> dict[str, Any]:
@@ -194,18 +201,33 @@ def run_closed_loop(cfg: Mapping[str, object], law: str | None = None,
     reached the end, as sim_node does.
     """
     su = setup(cfg, law, duration)
-    log = np.empty((su.n, len(COLUMNS)))
+    v = vehicle(su.vehicle)
+    names = COLUMNS + v.columns
+    log = np.empty((su.n, len(names)))
     k, _, _ = simulate(su, log, mode)
-    return {name: log[:k + 1, i] for i, name in enumerate(COLUMNS)}
+    traj = {name: log[:k + 1, i] for i, name in enumerate(names)}
+    return v.derive(traj, su.plant.dt) if v.derive is not None else traj
 
 
 def run_metrics(cfg: Mapping[str, object], law: str | None = None,
                 duration: float | None = None, mode: str | None = None
                 ) -> tuple[dict[str, Any], float, str]:
-    """(metrics, time of the last row [s], ending) of one run, with no trajectory kept."""
+    """(metrics, time of the last row [s], ending) of one run, with no trajectory kept (a
+    vehicle with metrics of its own, Vehicle.metrics, logs the run for them and adds them)."""
     su = setup(cfg, law, duration)
-    k, ending, values = simulate(su, np.empty((0, len(COLUMNS))), mode)
-    return metrics_dict(values, su.law, su.t_ss), k * su.plant.dt, ENDINGS[ending]
+    v = vehicle(su.vehicle)
+    if v.metrics is None:
+        k, ending, values = simulate(su, np.empty((0, len(COLUMNS))), mode)
+        return metrics_dict(values, su.law, su.t_ss), k * su.plant.dt, ENDINGS[ending]
+    names = COLUMNS + v.columns  # a vehicle with metrics of its own: from its log
+    log = np.empty((su.n, len(names)))
+    k, ending, values = simulate(su, log, mode)
+    traj = {name: log[:k + 1, i] for i, name in enumerate(names)}
+    if v.derive is not None:
+        traj = v.derive(traj, su.plant.dt)
+    m = metrics_dict(values, su.law, su.t_ss)
+    m.update(v.metrics(traj, su.plant, su.t_ss))
+    return m, k * su.plant.dt, ENDINGS[ending]
 
 
 def _compile_one(cfg: Mapping[str, object], law: str) -> None:

@@ -24,6 +24,10 @@ METRIC_KEYS = ("law", "t_ss", *METRIC_ARRAYS)
 # The bounds the steady-state metrics must stay under to reproduce the paper.
 PAPER_BOUNDS = {"s_e_max_ss": 0.05, "nu_e_max_ss": 0.01, "U_e_max_ss": 0.05,
                "final_depth_error": 0.05}
+# The REMUS 100's targets after the transient (docs/remus100.md): s_e, the stern plane never at
+# its limit, its median rate; each met at <= the bound.
+REMUS_BOUNDS = {"s_e_max_ss": 0.05, "stern_plane_at_limit_fraction": 0.0,
+                "delta_s_rate_median_of_limit": 0.2}
 
 
 class Metrics(NamedTuple):
@@ -122,24 +126,36 @@ def compute_metrics(traj: Mapping[str, np.ndarray], law: str, t_ss: float,
     return metrics_dict(metrics_values(m), law, t_ss)
 
 
-def spec_failures(metrics: Mapping[str, float | str]) -> list[str]:
-    """Human-readable list of the paper's bounds the metrics break (empty: all met)."""
-    return [f"{k} = {metrics[k]:.4g} >= {bound}" for k, bound in PAPER_BOUNDS.items()
+def spec_failures(metrics: Mapping[str, float | str],
+                  bounds: Mapping[str, float] = PAPER_BOUNDS, inclusive: bool = False
+                  ) -> list[str]:
+    """Human-readable list of the bounds (default the paper's, met below the bound; or met at
+    or below with ``inclusive``) that the metrics break (empty: all met)."""
+    if inclusive:
+        return [f"{k} = {metrics[k]:.4g} > {bound}" for k, bound in bounds.items()
+                if not float(metrics[k]) <= bound]
+    return [f"{k} = {metrics[k]:.4g} >= {bound}" for k, bound in bounds.items()
             if not float(metrics[k]) < bound]
+
+
+AT_LIMIT = 0.99  # a fin within 1 % of its angle limit is at it (a first-order fin nears a
+# clipped command without reaching it: 14.99 deg held for 100 s is at the 15 deg stop)
 
 
 def actuator_metrics(traj: Mapping[str, np.ndarray], t_ss: float, delta_max_s: float,
                      fin_rate_max: float) -> dict[str, float]:
     """The stern plane over t >= t_ss of a run with actuators (remus100): its largest angle
-    [rad], the fraction of steps at its limit ``delta_max_s`` [rad], and its median rate
-    [rad/s], also as a fraction of ``fin_rate_max`` [rad/s]."""
+    [rad], the fraction of steps at its limit ``delta_max_s`` [rad] (within 1 %,
+    :data:`AT_LIMIT`), and its median rate [rad/s], also as a fraction of ``fin_rate_max``
+    [rad/s]."""
     w = np.asarray(traj["t"]) >= t_ss
     delta_s = np.abs(np.asarray(traj["delta_s"], dtype=float)[w])
     rate = np.abs(np.asarray(traj["delta_s_dot"], dtype=float)[w])
-    if not len(delta_s):
-        raise ValueError(f"no actuator sample at t >= t_ss = {t_ss} s")
+    if not len(delta_s):  # a run that ended before t_ss: NaN, as metrics_dict gives
+        return dict.fromkeys(("delta_s_max", "stern_plane_at_limit_fraction",
+                              "delta_s_rate_median", "delta_s_rate_median_of_limit"), math.nan)
     median_rate = float(np.median(rate))
     return {"delta_s_max": float(np.max(delta_s)),
-            "stern_plane_at_limit_fraction": float(np.mean(delta_s >= delta_max_s * (1 - 1e-9))),
+            "stern_plane_at_limit_fraction": float(np.mean(delta_s >= AT_LIMIT * delta_max_s)),
             "delta_s_rate_median": median_rate,
             "delta_s_rate_median_of_limit": median_rate / fin_rate_max}

@@ -13,7 +13,7 @@ from auv_common.config import SCHEMA, ConfigError, default_config_path, load_par
 from auv_common.exits import Exit
 from auv_common.paths import path_from_config
 from auv_evaluation.closed_loop import run_metrics
-from auv_evaluation.metrics import spec_failures
+from auv_evaluation.vehicles import failures
 
 
 def _parse_value(text: str) -> object:
@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     results = []
     for law in laws:
         m, _, _ = run_metrics(cfg, law)  # online: the metrics of the trajectory, not kept
-        m["spec_failures"] = spec_failures(m)
+        m["spec_failures"] = failures(m, str(cfg["plant.model"]))
         results.append(m)
     out = results if args.compare else results[0]
     text = json.dumps(out, indent=2)

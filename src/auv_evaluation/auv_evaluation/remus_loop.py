@@ -14,7 +14,8 @@ from typing import Any, Mapping, NamedTuple
 import numpy as np
 
 from auv_common.paths import PathParams, frenet_errors, path_point
-from auv_fsmc_controller.actuation import AllocationParams, allocate, allocation_params
+from auv_evaluation.metrics import actuator_metrics
+from auv_fsmc_controller.actuation import AllocationParams, allocate, allocation_from_config
 from auv_los_guidance.guidance import GuidanceOutput
 from auv_sim_node.remus_sim import (
     RemusSim,
@@ -27,6 +28,11 @@ from auv_sim_node.remus_sim import (
     vertical,
     white,
 )
+
+# Log columns of its own: the actuators' state at each step (docs/topics: /auv/actuators), and
+# the fins' rates over the last period that derive() adds, as RemusPlant.rates gives them.
+COLUMNS = ("delta_r", "delta_s", "n")  # rad, rad, rad/s
+RATES = ("delta_r_dot", "delta_s_dot")  # rad/s
 
 
 class RemusLoop(NamedTuple):
@@ -53,6 +59,27 @@ def vehicle_step(p: RemusLoop, t: float, v: Any, y: Any, tau_u: float, tau_q: fl
     return remus_advance(p.sim, t, s, act, gm, a.cmd, draws[k, 12])
 
 
+def vehicle_log(p: RemusLoop, v: Any, log: np.ndarray, k: int, col: int) -> None:
+    """The actuators (delta_r, delta_s, n) of :data:`COLUMNS` into row k from column col."""
+    act = v[1]
+    log[k, col] = act[0]
+    log[k, col + 1] = act[1]
+    log[k, col + 2] = act[2]
+
+
+def derive(traj: dict[str, np.ndarray], dt: float) -> dict[str, np.ndarray]:
+    """The trajectory with the fins' rates over the last period (0 at the first row)."""
+    for name, rate in zip(COLUMNS, RATES):
+        a = traj[name]
+        traj[rate] = np.concatenate(([0.0], (a[1:] - a[:-1]) / dt))
+    return traj
+
+
+def metrics(traj: Mapping[str, np.ndarray], p: RemusLoop, t_ss: float) -> dict[str, float]:
+    """The stern plane's metrics (metrics.actuator_metrics) against the true model's limits."""
+    return actuator_metrics(traj, t_ss, p.sim.model.delta_max_s, p.sim.model.fin_rate_max)
+
+
 def vehicle_finite(v: Any) -> bool:
     return remus_finite(v[0], v[1], v[2])
 
@@ -67,5 +94,5 @@ def vehicle_errors(p: RemusLoop, path: PathParams, g: GuidanceOutput,
 def setup(cfg: Mapping[str, Any], n: int) -> tuple[RemusLoop, Any, np.ndarray]:
     """(parameters, initial vehicle state, draws) of n steps of a validated flat config."""
     sim = remus_sim_from_config(cfg)
-    loop = RemusLoop(sim, allocation_params(sim.model, cfg), float(cfg["sim.dt"]))
+    loop = RemusLoop(sim, allocation_from_config(cfg), float(cfg["sim.dt"]))
     return loop, remus_start(sim, cfg), remus_draws(cfg, n)

@@ -148,6 +148,10 @@ def vehicle_step(p: PlantParams, t: float, v: State, y: State, tau_u: float, tau
     return plant_step(p, t, v, tau_u, tau_q)
 
 
+def vehicle_log(p: PlantParams, v: State, log: object, k: int, col: int) -> None:
+    """No log columns of its own: no actuators."""
+
+
 def vehicle_finite(v: State) -> bool:
     """Whether every number of vehicle state ``v`` is finite."""
     return (math.isfinite(v[0]) and math.isfinite(v[1]) and math.isfinite(v[2])

@@ -16,7 +16,7 @@ from typing import Any, Mapping, NamedTuple
 import numpy as np
 
 from auv_common.config import section
-from auv_vehicles import coefficients_from_config
+from auv_vehicles.coefficients import true_coefficients_from_config
 from auv_vehicles.remus100 import (
     Actuators,
     RemusParams,
@@ -104,8 +104,8 @@ def sensor_tuple(cfg: Mapping[str, Any], what: str) -> State:
 def remus_sim_from_config(cfg: Mapping[str, Any],
                           coefficients: Mapping[str, float] | None = None) -> RemusSim:
     """The simulated vehicle of a validated flat config (``coefficients``: the true ones,
-    default the configured file)."""
-    coeffs = coefficients_from_config(cfg) if coefficients is None else coefficients
+    default the configured file's scaled by ``plant.scale.*``)."""
+    coeffs = true_coefficients_from_config(cfg) if coefficients is None else coefficients
     c = section(cfg, "current")
     return RemusSim(remus_params(coeffs, float(cfg["sim.dt"]), int(cfg["sim.substeps"])),
                     sensor_tuple(cfg, "std"), sensor_tuple(cfg, "bias"), float(c["speed"]),

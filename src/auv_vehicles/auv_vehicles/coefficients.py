@@ -13,6 +13,10 @@ from typing import Any, Mapping
 
 import yaml
 
+from auv_common.config import REMUS_SCALED
+
+TIED = {"N_vdot": "Y_rdot", "M_wdot": "Z_qdot"}  # scaled with the coefficient they equal
+
 DEFAULT_COEFFICIENTS = Path(__file__).with_name("remus100.yaml")
 
 
@@ -53,3 +57,24 @@ def coefficients_from_config(cfg: Mapping[str, Any]) -> dict[str, float]:
     """The coefficient file a validated flat config names in ``remus.coefficients`` ('': the
     packaged one)."""
     return load_coefficients(str(cfg["remus.coefficients"]) or None)
+
+
+def scaled_coefficients(coeffs: Mapping[str, float], scale: Mapping[str, float]
+                        ) -> dict[str, float]:
+    """``coeffs`` with each name of ``scale`` (of REMUS_SCALED) times its factor, and each
+    TIED coefficient times its partner's."""
+    unknown = sorted(set(scale) - set(REMUS_SCALED))
+    if unknown:
+        raise ValueError(f"coefficient(s) {', '.join(unknown)} cannot be scaled")
+    out = dict(coeffs)
+    for name, factor in scale.items():
+        out[name] = coeffs[name] * factor
+    for name, partner in TIED.items():
+        out[name] = coeffs[name] * scale.get(partner, 1.0)
+    return out
+
+
+def true_coefficients_from_config(cfg: Mapping[str, Any]) -> dict[str, float]:
+    """The true plant's coefficients: the file's, scaled by ``plant.scale.*``."""
+    return scaled_coefficients(coefficients_from_config(cfg),
+                               {name: float(cfg[f"plant.scale.{name}"]) for name in REMUS_SCALED})

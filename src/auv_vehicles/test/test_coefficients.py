@@ -9,8 +9,10 @@ from pathlib import Path
 
 import pytest
 
+from auv_common.config import REMUS_SCALED
 from auv_vehicles import DEFAULT_COEFFICIENTS, load_coefficients
 from auv_vehicles import remus100 as model
+from auv_vehicles.coefficients import TIED, scaled_coefficients, true_coefficients_from_config
 
 
 def _write(tmp_path: Path, text: str) -> Path:
@@ -90,3 +92,26 @@ def test_model_code_has_no_coefficients():
                 ok = (node.value in allowed or (fn.name == "rk4_step" and node.value == 6)
                       or (fn.name == "mass_matrices" and node.value in (3, 6)))
                 assert ok, f"{fn.name}: {node.value}"
+
+
+def test_scaled_coefficients_scale_the_named_ones_and_keep_added_mass_symmetric():
+    c = load_coefficients()
+    assert set(REMUS_SCALED) <= set(c) and not set(TIED) & set(REMUS_SCALED)
+    assert scaled_coefficients(c, {}) == c
+    s = scaled_coefficients(c, {"Y_rdot": 1.2, "Z_qdot": 0.8, "CL_delta_s": 0.9})
+    assert s["Y_rdot"] == s["N_vdot"] == c["Y_rdot"] * 1.2
+    assert s["Z_qdot"] == s["M_wdot"] == c["Z_qdot"] * 0.8
+    assert s["CL_delta_s"] == c["CL_delta_s"] * 0.9
+    assert {k for k in c if s[k] != c[k]} == {"Y_rdot", "N_vdot", "Z_qdot", "M_wdot",
+                                              "CL_delta_s"}
+    model.remus_params(s)  # M_A symmetric: the model builds
+    with pytest.raises(ValueError, match="W cannot be scaled"):
+        scaled_coefficients(c, {"W": 1.1})
+
+
+def test_true_coefficients_follow_the_configs_scales():
+    c = load_coefficients()
+    cfg = {"remus.coefficients": "", **{f"plant.scale.{n}": 1.0 for n in REMUS_SCALED}}
+    assert true_coefficients_from_config(cfg) == c
+    cfg["plant.scale.KT_0"] = 1.15
+    assert true_coefficients_from_config(cfg)["KT_0"] == c["KT_0"] * 1.15
