@@ -131,3 +131,12 @@ def test_the_report_judges_by_the_remus_targets(tmp_path, capsys):
     assert "REMUS 100 targets" in capsys.readouterr().out
     for png in ("hist_s_e_max_ss.png", "scatter_s_e_max_ss.png"):
         assert (out / png).stat().st_size > 10_000 and f"]({png})" in md
+
+
+def test_a_strong_head_current_does_not_wind_the_command_filter_up():
+    """Trial 171 (0.48 m/s head current): the transient overshoots the path; with the
+    compensation xi unbounded the raw q_d far beyond the filter's limit wound xi up until
+    sigma_bar steered away and the vehicle dived to 146 m (max s_e 132 m)."""
+    c = load_campaign(EXAMPLE)
+    m, _, ending = run_metrics(c.config(171), "robust")
+    assert ending == "ran" and m["s_e_max_ss"] < 0.1 and m["max_depth"] < 16.0, m

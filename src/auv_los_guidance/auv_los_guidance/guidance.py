@@ -54,14 +54,17 @@ def command_filter(omega: float, q_max: float, rate_max: float, k2: float, h: fl
     (S_M(q_d) - q_c)) - q_c') with zeta = 1, |q_c| <= q_max (S_M) and |q_c'| <= rate_max
     (S_R), so the pitch-rate command q_c and its derivative stay within what the pitch torque
     can follow. The compensation xi' = -k2 xi + (q_c - q_d) carries what the filter withheld;
-    sigma_bar = sigma - xi replaces sigma in eq. (24) (docs/robust_law.md). Explicit Euler
-    at the control rate; returns (q_c, q_c_dot, xi) after h [s] with the new raw command.
+    sigma_bar = sigma - xi replaces sigma in eq. (24) (docs/robust_law.md). |xi| is held to
+    q_max / k2, what a raw command twice the limit would leave (ours, not Farrell's: a raw
+    command far beyond it for long, far off the path, would otherwise turn sigma_bar against
+    sigma and steer away from the path). Explicit Euler at the control rate; returns (q_c,
+    q_c_dot, xi) after h [s] with the new raw command.
     """
     if not h > 0.0:
         return q_c, q_c_dot, xi
     q_lim = clip(q_d, -q_max, q_max)  # S_M
     rate = clip(0.5 * omega * (q_lim - q_c), -rate_max, rate_max)  # S_R
-    xi = xi + h * (q_c - q_d_prev - k2 * xi)  # compensation
+    xi = clip(xi + h * (q_c - q_d_prev - k2 * xi), -q_max / k2, q_max / k2)  # compensation
     return q_c + h * q_c_dot, q_c_dot + h * (2.0 * omega * (rate - q_c_dot)), xi
 
 

@@ -391,7 +391,8 @@ def test_v1_fd_check_detects_a_wrong_law():
 
 
 def test_command_filter_compensation_is_bounded_and_decays():
-    """A raw command 10x the magnitude limit for 30 s, then inside: xi bounded, then -> 0."""
+    """A raw command 10x the magnitude limit for 30 s, then inside: xi held to q_max / k2
+    (what a raw command twice the limit leaves), then -> 0."""
     k2, q_max, h = 6.0, 0.3, 0.01
     q_c, q_c_dot, xi, q_prev = q_max, 0.0, 0.0, 3.0  # the first sample: q_c = S_M(q_d)
     xis, qcs = [], []
@@ -403,7 +404,8 @@ def test_command_filter_compensation_is_bounded_and_decays():
         xis.append(xi)
         qcs.append(q_c)
     xis = np.array(xis)
-    assert np.max(np.abs(xis)) <= 3.3 / k2  # |xi| <= max|q_c - q_d| / k2
+    assert np.max(np.abs(xis)) <= q_max / k2  # unbounded: -> -(3.0 - q_max) / k2
+    assert xis[2999] == -q_max / k2
     assert abs(xis[-1]) < 1e-3 and abs(qcs[-1] - 0.1) < 1e-6  # recovered in 10 s
 
 
