@@ -21,6 +21,7 @@ from auv_evaluation.compiled import bind, compiled, engine_mode, is_cached
 from auv_evaluation.metrics import metrics_dict, metrics_start, metrics_update, metrics_values
 from auv_evaluation.vehicles import vehicle
 from auv_fsmc_controller.laws import LAW_NAMES, law_module
+from auv_fsmc_controller.laws import law_applied as laws_applied
 from auv_fsmc_controller.nominal import ControlOutput
 from auv_los_guidance.guidance import (
     GuidanceOutput,
@@ -53,6 +54,11 @@ def law_step(p: Any, st: Any, t: float, x: Sequence[float], ref: GuidanceOutput)
     raise NotImplementedError("closed_loop runs with a law bound in: use engine(law)")
 
 
+def law_applied(p: Any, st: Any, tau_u: float, tau_q: float) -> Any:
+    """The law's ``applied`` (laws.law_applied): :func:`engine` binds it per law."""
+    raise NotImplementedError("closed_loop runs with a law bound in: use engine(law)")
+
+
 def vehicle_measure(p: Any, v: Any, draws: Any, k: int) -> Any:
     """The vehicle's (x, z, theta, u, w, q) as measured at step k: bound per vehicle."""
     raise NotImplementedError("closed_loop runs with a vehicle bound in: use engine(law)")
@@ -65,7 +71,8 @@ def vehicle_vertical(p: Any, v: Any) -> Any:
 
 def vehicle_step(p: Any, t: float, v: Any, y: Any, tau_u: float, tau_q: float, draws: Any,
                  k: int) -> Any:
-    """The vehicle's next state for the law's (tau_u, tau_q): bound per vehicle."""
+    """(the vehicle's next state, the (tau_u, tau_q) its actuators achieved) for the law's
+    (tau_u, tau_q): bound per vehicle."""
     raise NotImplementedError("closed_loop runs with a vehicle bound in: use engine(law)")
 
 
@@ -118,7 +125,8 @@ def closed_loop(plant: Any, path: PathParams, guide: GuidanceParams, law: Any,
             break
         if g.s >= path.s_end:
             return k, COMPLETE, metrics_values(m)
-        v = vehicle_step(plant, t, v, y, c.tau_u, c.tau_q, draws, k)
+        v, tau_u, tau_q = vehicle_step(plant, t, v, y, c.tau_u, c.tau_q, draws, k)
+        law_state = law_applied(law, law_state, tau_u, tau_q)
         if not vehicle_finite(v):
             return k, DIVERGED, metrics_values(m)
     return n - 1, RAN, metrics_values(m)
@@ -138,7 +146,7 @@ VEHICLE_FUNCTIONS = ("vehicle_measure", "vehicle_vertical", "vehicle_step", "veh
 def bindings(law: str, vehicle_name: str = "paper") -> dict[str, Any]:
     """What :func:`closed_loop` runs: the law's step and the vehicle's functions."""
     module = vehicle(vehicle_name).module
-    return {"law_step": law_module(law).step,
+    return {"law_step": law_module(law).step, "law_applied": laws_applied(law),
             **{name: getattr(module, name) for name in VEHICLE_FUNCTIONS}}
 
 

@@ -53,10 +53,11 @@ def vehicle_vertical(p: RemusLoop, v: Any) -> Any:
 
 def vehicle_step(p: RemusLoop, t: float, v: Any, y: Any, tau_u: float, tau_q: float,
                  draws: Any, k: int) -> Any:
-    """Allocate the law's output at step k's measurement, then one period of the plant."""
+    """Allocate the law's output at step k's measurement, then one period of the plant; and
+    the wrench the allocation achieved (through its model)."""
     s, act, gm = v
     a = allocate(p.alloc, remus_measure(p.sim, s, white(draws, k)), act, tau_u, tau_q, p.dt)
-    return remus_advance(p.sim, t, s, act, gm, a.cmd, draws[k, 12])
+    return remus_advance(p.sim, t, s, act, gm, a.cmd, draws[k, 12]), a.tau_u, a.tau_q
 
 
 def vehicle_log(p: RemusLoop, v: Any, log: np.ndarray, k: int, col: int) -> None:

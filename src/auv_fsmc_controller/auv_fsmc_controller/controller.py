@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping, Sequence
 
-from auv_fsmc_controller.laws import LAW_NAMES, law_module
+from auv_fsmc_controller.laws import LAW_NAMES, law_applied, law_module
 from auv_fsmc_controller.nominal import ControlOutput, Reference
 
 __all__ = ["LAW_NAMES", "ControlOutput", "DynamicsController", "controller_from_config"]
@@ -30,11 +30,16 @@ class DynamicsController:
                             f"got {type(params).__name__}")
         self.p = params
         self.state = self.module.start(params)
+        self._applied = law_applied(law)
 
     def update(self, t: float, state: Sequence[float], ref: Reference) -> ControlOutput:
         """Wrench (tau_u, tau_q) for the state (x, z, theta, u, w, q) at time t [s]."""
         self.state, out = self.module.step(self.p, self.state, float(t), state, ref)
         return out
+
+    def applied(self, tau_u: float, tau_q: float) -> None:
+        """The wrench the actuators achieved for the last update's output [N, N m]."""
+        self.state = self._applied(self.p, self.state, float(tau_u), float(tau_q))
 
 
 def controller_from_config(cfg: Mapping[str, object], law: str | None = None

@@ -124,6 +124,7 @@ class FsmcControllerNode(SuiteNode):
         if self.actuated and ros_io.all_finite((c.tau_u, c.tau_q)):
             a = allocate(self.alloc, full, act, c.tau_u, c.tau_q, self.dt)
             sat_u, sat_q, command = sat_u or a.sat_u, sat_q or a.sat_q, a.cmd
+            self.controller.applied(a.tau_u, a.tau_q)  # what the observers integrate
         if not ros_io.all_finite((c.tau_u, c.tau_q, *command)):
             self.reject(f"non-finite wrench computed at t_ns={t_ns}: zero wrench")
             self.publish_zero(t_ns)

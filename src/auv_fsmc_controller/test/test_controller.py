@@ -213,3 +213,30 @@ def test_disturbance_observer_does_not_wind_up_under_saturation():
     # v = 1.5 at the end of the saturation; the limit allows |v'| <= 0.45: back within 5 s
     assert vs[2999] == pytest.approx(1.5, rel=1e-6)
     assert np.max(np.abs(vs[3500:])) < 0.01 and abs(est[-1] - d) < 1.0
+
+
+def test_robust_observer_integrates_what_the_actuators_achieved():
+    """Pitch only, m33 q' = tau_achieved - pitch_terms + d with the actuator clipping at
+    1000 N m below the law's (infinite) limit and d = -5000 N m: told what was achieved
+    (DynamicsController.applied), the observer estimates d, not d minus the shortfall; left
+    with the law's own output it would take the shortfall for disturbance and grow without
+    bound (the law asks ever more)."""
+    from auv_fsmc_controller.nominal import pitch_terms
+
+    p = robust.Params(Eq24(NOMINAL, Limits(math.inf, math.inf), 10.0, 4.0), 5.0, 5.0, 1.0)
+    ref, h, d, limit = Ref(sigma=0.0), 0.01, -5000.0, 1000.0
+    estimates = {}
+    for told in (True, False):
+        ctl = DynamicsController("robust", p)
+        x, th, u, w, q = list(STATE), STATE[2], STATE[3], STATE[4], STATE[5]
+        for k in range(2000):
+            c = ctl.update(k * h, tuple(x), ref)
+            tau_q = max(-limit, min(limit, c.tau_q))
+            if told:
+                ctl.applied(c.tau_u, tau_q)
+            q += h * (tau_q - pitch_terms(NOMINAL, th, u, w, q) + d) / NOMINAL.m33
+            x[5] = q
+        estimates[told] = ctl.state.d_q
+        assert c.tau_q > limit or c.tau_q < -limit  # saturated all along
+    assert estimates[True] == pytest.approx(d, rel=1e-3)
+    assert abs(estimates[False]) > 10 * abs(d)
