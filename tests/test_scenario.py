@@ -155,18 +155,16 @@ def test_offline_single_law_and_bad_config(tmp_path, capsys):
     assert "auv-offline" in err and "missing.yaml" in err
 
 
-def test_offline_duration_shorter_than_t_ss_is_a_clean_error(capsys):
-    """--duration below scenario.t_ss (60 s) leaves no steady-state window.
-
-    The CLI must say so and exit non-zero, as it does for other bad input (status 2),
-    not crash with a traceback from compute_metrics.
-    """
+def test_offline_duration_shorter_than_t_ss_scores_the_second_half(capsys):
+    """--duration below scenario.t_ss (60 s) leaves no steady-state window of its own: the CLI
+    scores the run's second half and says so (issue 24; it exited 2 before), never with a
+    traceback from compute_metrics."""
     try:
         rc = offline_main(["--duration", "2"])
     except Exception as exc:  # noqa: BLE001 - any uncaught exception is the failure here
         pytest.fail(f"auv-offline --duration 2 raised {type(exc).__name__}: {exc}")
-    assert rc != 0
-    assert "t_ss" in capsys.readouterr().err
+    assert rc == 0
+    assert "scenario.t_ss = 60 s is not before the run's end at 2 s" in capsys.readouterr().err
 
 
 # ---------------------------------------------------------------- metrics on a synthetic table
@@ -210,3 +208,12 @@ def test_compute_metrics_errors():
     del traj["tau_q"]
     with pytest.raises(KeyError, match="tau_q"):
         compute_metrics(traj, "smc", 5.0, 2.0)
+
+
+def test_steady_window_clamps_only_a_run_that_ends_before_it():
+    from auv_evaluation.metrics import steady_window
+
+    assert steady_window(60.0, 100.0) == (60.0, "")
+    start, why = steady_window(60.0, 10.0)
+    assert start == 5.0 and "60 s is not before the run's end at 10 s" in why
+    assert steady_window(10.0, 10.0)[0] == 5.0  # no sample after the end either

@@ -173,6 +173,22 @@ def test_failed_study_prints_the_reason_and_exit_code(runner, tmp_path):
     assert not (out / "fsmc").exists(), "the study went on after a failed run"
 
 
+def test_a_study_shorter_than_t_ss_evaluates_its_second_half(runner, tmp_path):
+    """run_study.sh --duration 4 (t_ss 60 s): every law evaluated on t >= 2 s, and the report
+    says the window was clamped."""
+    import json
+
+    out = tmp_path / "study"
+    p = run(runner, "study", [RUN_STUDY, "--duration", "4", "--out", out], 300)
+    assert p.rc == 0, runner.logs()
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert [m["law"] for m in metrics] == ["smc", "fsmc", "robust"]
+    for m in metrics:
+        assert m["t_ss"] == 2.0 and "t >= 2 s" in m["t_ss_clamped"], m
+    report = (out / "report.md").read_text()
+    assert report.count("the steady-state window is clamped to the run's second half") == 3
+
+
 # ------------------------------------------------------------------ venv mode in a ROS shell
 
 

@@ -96,6 +96,8 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--workers must be >= 1, got {args.workers}")
         campaign = load_campaign(args.campaign, trials=args.trials, seed=args.seed,
                                  law=args.law, duration=args.duration, t_ss=args.t_ss)
+        for note in campaign.notes:
+            print(f"auv-campaign: {note}", file=sys.stderr)
         if args.trial is not None:
             print(json.dumps(rerun_trial(campaign, args.trial), indent=2))
             return 0

@@ -205,7 +205,8 @@ def write_json(path: Path, campaign: Campaign, records: Sequence[Record],
                      "overrides": campaign.overrides,
                      "parameters": {d.name: d.describe() for d in campaign.parameters},
                      "spec_bounds": dict(spec(campaign).bounds),
-                     "spec_inclusive": spec(campaign).inclusive},
+                     "spec_inclusive": spec(campaign).inclusive,
+                     "notes": list(campaign.notes)},
         "run": dict(info),
         "summary": summ,
         "trials": [_json_record(r) for r in records],
@@ -252,6 +253,7 @@ def write_markdown(path: Path, campaign: Campaign, records: Sequence[Record],
           f"seed {campaign.seed}. Ran {info['date']} on {info['machine']}: "
           f"{info['wall_s']:.1f} s wall with {info['where']} "
           f"({info['us_per_trial_step']:.3f} µs per trial-step).", "",
+          *(f"**Note:** {note}." for note in campaign.notes), *([""] if campaign.notes else []),
           f"## Success rate against {v.bounds_name}", "",
           f"A trial succeeds when every bound holds after t_ss = "
           f"{campaign.base['scenario.t_ss']:g} s (and the state stays finite).", ""]

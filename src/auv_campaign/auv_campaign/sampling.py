@@ -52,6 +52,7 @@ from auv_common.config import (
     validate_changes,
 )
 from auv_common.paths import path_from_config
+from auv_evaluation.metrics import steady_window
 
 # Parameters every trial of a campaign shares: its time grid (the report's per-step figures
 # and t_ss) and the path type.
@@ -245,6 +246,7 @@ class Campaign:
     laws: tuple[str, ...]
     parameters: tuple[Distribution, ...]
     overrides: dict[str, Any] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()  # what the campaign changed of its base (a clamped t_ss)
 
     @property
     def random_names(self) -> list[str]:
@@ -338,10 +340,8 @@ def load_campaign(path: str | Path, *, trials: int | None = None, seed: int | No
         overrides["scenario.t_ss"] = t_ss
         origins["scenario.t_ss"] = "--t-ss"
     base = load_params_file(base_path, overrides, origins)
-    if base["scenario.t_ss"] >= base["scenario.duration"]:
-        raise CampaignError(f"parameter 'scenario.t_ss' = {base['scenario.t_ss']} must be below "
-                            f"'scenario.duration' = {base['scenario.duration']} (set both, e.g. "
-                            "--duration and --t-ss)")
+    base["scenario.t_ss"], clamped = steady_window(base["scenario.t_ss"],
+                                                   base["scenario.duration"])
     seed_v = doc.get("seed", 0) if seed is None else seed
     n = doc.get("trials", 100) if trials is None else trials
     for key, v in (("seed", seed_v), ("trials", n)):
@@ -374,6 +374,7 @@ def load_campaign(path: str | Path, *, trials: int | None = None, seed: int | No
                                 "uniform and normal")
     camp = Campaign(name=str(doc.get("name", path.stem)), source=str(path),
                     base_path=str(base_path), base=base, seed=int(seed_v), n_trials=int(n),
-                    laws=LAW_SETS[law_v], parameters=tuple(dists), overrides=overrides)
+                    laws=LAW_SETS[law_v], parameters=tuple(dists), overrides=overrides,
+                    notes=(clamped,) if clamped else ())
     camp.config(0)  # fail early on a draw the schema rejects
     return camp

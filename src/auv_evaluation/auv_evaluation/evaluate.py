@@ -38,7 +38,12 @@ from auv_evaluation.bag import (
     stamp_gaps,
     trajectory,
 )
-from auv_evaluation.metrics import actuator_metrics, compute_metrics, spec_failures
+from auv_evaluation.metrics import (
+    actuator_metrics,
+    compute_metrics,
+    spec_failures,
+    steady_window,
+)
 
 
 def bag_run_info(path: Path) -> dict[str, str]:
@@ -93,11 +98,14 @@ def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None
             metrics, traj = _evaluate_state_wrench(contents, cfg, t_ss, U_d, label)
         else:
             traj = trajectory(contents)
+            t_ss, clamped = steady_window(t_ss, float(traj["t"][-1]))
             run_path = path_from_config(cfg) if cfg is not None else None
             sensed = "delta_s" in traj  # a vehicle with sensors and actuators (remus100)
             if sensed and run_path is not None:
                 traj = true_path_errors(traj, run_path.params())
             metrics = compute_metrics(traj, label, t_ss, U_d)
+            if clamped:
+                metrics["t_ss_clamped"] = clamped
             if sensed:
                 metrics["path_errors"] = ("true (eq. 9 at the virtual target, --config's path)"
                                           if cfg is not None else "guidance's, from the "
@@ -137,10 +145,13 @@ def _evaluate_state_wrench(contents, cfg: Mapping[str, Any], t_ss: float, U_d: f
         raise ValueError(f"topic {TOPIC_STATE} has {len(st)} distinct stamp(s): header stamps "
                          "not set?")
     t0 = int(st[0])  # times from the first state stamp (a stack may stamp wall time)
+    t_ss, clamped = steady_window(t_ss, (int(st[-1]) - t0) * 1e-9)
     metrics, traj = state_wrench_evaluation((st - t0) * 1e-9, state, (wt - t0) * 1e-9, wrench,
                                             path_from_config(cfg), float(cfg["guidance.s0"]),
                                             t_ss, U_d, label)
     metrics["t0_stamp"] = t0 * 1e-9
+    if clamped:
+        metrics["t_ss_clamped"] = clamped
     return metrics, traj
 
 
@@ -198,6 +209,7 @@ def main(argv: list[str] | None = None) -> int:
                  f"{len(m['gaps'])} gaps" + (f" {m['gaps']}" if m["gaps"] else "")
                  + (f", stalls (t, wall s) {m['stalls']}" if m["stalls"] else "")
                  + (f"; recovered: {m['recovered']}" if m["recovered"] else "")
+                 + (f"; {m['t_ss_clamped']}" if "t_ss_clamped" in m else "")
                  + ("; s_e at the nearest path point; absent: "
                     + "; ".join(f"{k} ({v})" for k, v in m["absent"].items())
                     if "absent" in m else "")

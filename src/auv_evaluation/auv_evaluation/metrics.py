@@ -107,6 +107,17 @@ def metrics_dict(values: Sequence[float], law: str, t_ss: float) -> dict[str, An
     return out
 
 
+def steady_window(t_ss: float, t_end: float) -> tuple[float, str]:
+    """(the steady-state window's start [s], '' or why it moved) for a run that ends at t_end
+    [s]: t_ss, or the run's second half where t_ss is not before its end (a short run)."""
+    if t_ss < t_end:
+        return t_ss, ""
+    start = 0.5 * t_end
+    return start, (f"scenario.t_ss = {t_ss:g} s is not before the run's end at {t_end:g} s: "
+                   f"the steady-state window is clamped to the run's second half, "
+                   f"t >= {start:g} s")
+
+
 def compute_metrics(traj: Mapping[str, np.ndarray], law: str, t_ss: float,
                     U_d: float) -> dict[str, float | str]:
     """The metrics dict (keys :data:`METRIC_KEYS`) of one run's trajectory table."""

@@ -13,6 +13,7 @@ from auv_common.config import SCHEMA, ConfigError, default_config_path, load_par
 from auv_common.exits import Exit
 from auv_common.paths import path_from_config
 from auv_evaluation.closed_loop import run_metrics
+from auv_evaluation.metrics import steady_window
 from auv_evaluation.vehicles import failures
 
 
@@ -64,9 +65,6 @@ def config_from_args(argv: list[str] | None) -> tuple[dict, argparse.Namespace]:
         overrides["path.type"] = args.path
         origins["path.type"] = "--path"
     cfg = load_params_file(args.config or default_config_path(), overrides, origins)
-    if cfg["scenario.t_ss"] >= cfg["scenario.duration"]:
-        raise ConfigError(f"parameter 'scenario.t_ss' = {cfg['scenario.t_ss']} must be below "
-                          f"'scenario.duration' = {cfg['scenario.duration']} for the metrics")
     path_from_config(cfg)  # a waypoint list that cannot be joined stops here, named
     return cfg, args
 
@@ -77,11 +75,16 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"auv-offline: {exc}", file=sys.stderr)
         return Exit.BAD_CONFIG
+    cfg["scenario.t_ss"], clamped = steady_window(cfg["scenario.t_ss"], cfg["scenario.duration"])
+    if clamped:
+        print(f"auv-offline: {clamped}", file=sys.stderr)
     laws = ["smc", "fsmc", "robust"] if args.compare else [args.law or str(cfg["controller.law"])]
     results = []
     for law in laws:
         m, _, _ = run_metrics(cfg, law)  # online: the metrics of the trajectory, not kept
         m["spec_failures"] = failures(m, str(cfg["plant.model"]))
+        if clamped:
+            m["t_ss_clamped"] = clamped
         results.append(m)
     out = results if args.compare else results[0]
     text = json.dumps(out, indent=2)
