@@ -75,6 +75,7 @@ def test_remus_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path):
     from auv_common.config import load_params_file
     from auv_evaluation.bag import read_bag, trajectory
     from auv_evaluation.closed_loop import run_closed_loop, run_metrics
+    from auv_evaluation.vehicles import failures
 
     bag, duration = tmp_path / "bag", 3.0
     config = tmp_path / "scaled.yaml"
@@ -124,6 +125,11 @@ def test_remus_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path):
     act = m["actuators"]
     for key in ("delta_s_max", "stern_plane_at_limit_fraction", "delta_s_rate_median"):
         assert act[key] == pytest.approx(offline[key], rel=1e-9, abs=1e-12), key
+    # judged by the REMUS 100 targets, as auv-offline judges the run
+    assert m["spec"]["name"] == "the REMUS 100 targets"
+    assert ([f.split(" = ")[0] for f in m["spec_failures"]]
+            == [f.split(" = ")[0] for f in failures(offline, "remus100")])
+    assert "The REMUS 100 targets (t ≥ t_ss): s_e_max_ss ≤ 0.05" in (out / "report.md").read_text()
     late = t["t"] >= 1.0
     assert act["delta_s_max"] == pytest.approx(np.max(np.abs(t["delta_s"][late])))
     assert act["delta_s_rate_median"] == pytest.approx(

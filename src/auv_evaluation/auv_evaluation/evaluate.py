@@ -44,6 +44,7 @@ from auv_evaluation.metrics import (
     spec_failures,
     steady_window,
 )
+from auv_evaluation.vehicles import vehicle
 
 
 def bag_run_info(path: Path) -> dict[str, str]:
@@ -124,7 +125,12 @@ def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None
     dt = _setting(info, cfg, "sim.dt", 0.01)
     if "absent" in metrics:  # another stack: its own state period
         dt = float(np.median(np.diff(traj["t"])))
-    metrics["spec_failures"] = spec_failures(metrics)
+    model = str(info.get("plant.model") or ("remus100" if "delta_s" in traj else "paper"))
+    v = vehicle(model)  # its bounds: the paper's, or the REMUS 100 targets (fins included)
+    metrics["spec_failures"] = spec_failures({**metrics, **metrics.get("actuators", {})},
+                                             v.bounds, v.inclusive)
+    metrics["spec"] = {"name": v.bounds_name, "bounds": dict(v.bounds),
+                       "inclusive": v.inclusive}
     metrics["bag"] = str(path)
     metrics["samples"] = int(len(traj["t"]))
     metrics["t_end"] = float(traj["t"][-1])

@@ -76,8 +76,9 @@ def _unit(key: str) -> str:
 
 
 def _verdict(m: Mapping) -> str:
+    """pass / FAIL against the run's bounds (auv-evaluate's spec_failures; else the paper's)."""
     try:
-        fails = spec_failures(m)
+        fails = m["spec_failures"] if "spec_failures" in m else spec_failures(m)
     except KeyError as exc:
         return f"n/a (missing {exc})"
     return "**pass**" if not fails else "**FAIL**: " + "; ".join(fails)
@@ -98,8 +99,14 @@ def format_metrics_table(metrics: Sequence[Mapping], spec_row: bool = True) -> s
     rows = [[ROWS.get(k, (k,))[0]] + [_fmt(k, m.get(k)) for m in metrics]
             for k in METRIC_KEYS if k != "law"]
     if spec_row:
-        rows.append(["the paper's bounds"] + [_verdict(m) for m in metrics])
+        rows.append([_spec(metrics)["name"]] + [_verdict(m) for m in metrics])
     return _table(header, rows)
+
+
+def _spec(metrics: Sequence[Mapping]) -> Mapping:
+    """The bounds the runs are judged by (auv-evaluate's ``spec``; default the paper's)."""
+    default = {"name": "the paper's bounds", "bounds": PAPER_BOUNDS, "inclusive": False}
+    return next((m["spec"] for m in metrics if "spec" in m), default)
 
 
 def _ratio(a: float, b: float) -> float:
@@ -132,11 +139,14 @@ def write_report(metrics: Sequence[Mapping], figures: Sequence[Path], out_path: 
     """Write the Markdown report (metrics, verdicts, comparison, figures); return it."""
     out_path = Path(out_path)
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    bounds = ", ".join(f"{k} < {v:g}{_unit(k)}" for k, v in PAPER_BOUNDS.items())
+    spec = _spec(metrics)
+    op = " ≤ " if spec["inclusive"] else " < "
+    bounds = ", ".join(f"{k}{op}{v:g}{_unit(k)}" for k, v in spec["bounds"].items())
     parts = [f"# {title}", ""]
     if notes:
         parts += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]
-    parts += ["## Metrics", "", f"The paper's bounds (t ≥ t_ss): {bounds}.", "",
+    parts += ["## Metrics", "", f"{spec['name'][0].upper()}{spec['name'][1:]} (t ≥ t_ss): "
+              f"{bounds}.", "",
               format_metrics_table(metrics), ""]
     by_law = {str(m.get("law", "")).lower(): m for m in metrics}
     if "smc" in by_law and "fsmc" in by_law:
