@@ -27,9 +27,9 @@ ROOT = Path(__file__).resolve().parents[1]
 VENV_BIN = ROOT / ".venv" / "bin"
 SUITE = frozenset(p.parent.name for p in (ROOT / "src").glob("*/package.xml"))
 
-# Import name -> rosdep key (rosdistro's rosdep/python.yaml; "-pip" keys install with pip),
-# or None where rosdep has no key and the module comes from pip only (docs/packaging.md).
-IMPORT_KEYS: dict[str, str | None] = {
+# Import name -> rosdep key: rosdistro's rosdep/python.yaml, or the suite's rosdep/auv_suite.yaml
+# where rosdistro has none ("-pip" keys install with pip; docs/packaging.md).
+IMPORT_KEYS: dict[str, str] = {
     "numpy": "python3-numpy",
     "yaml": "python3-yaml",
     "matplotlib": "python3-matplotlib",
@@ -40,12 +40,10 @@ IMPORT_KEYS: dict[str, str | None] = {
     "skfuzzy": "python3-scikit-fuzzy-pip",
     "rosbags": "python3-rosbags-pip",
     "mcap_ros2": "mcap-ros2-support",
-    "mcap": None,
-    "dask": None,
-    "foxglove": None,
+    "mcap": "python3-mcap-pip",
+    "dask": "python3-dask-distributed-pip",
+    "foxglove": "python3-foxglove-sdk-pip",
 }
-# Import name -> pip requirement name, for the modules without a rosdep key.
-PIP_ONLY = {"mcap": "mcap", "dask": "dask", "foxglove": "foxglove-sdk"}
 # ROS packages: import name == package name == rosdep key.
 ROS_PACKAGES = frozenset({
     "rclpy", "ament_index_python", "builtin_interfaces", "geometry_msgs", "nav_msgs",
@@ -91,7 +89,7 @@ def module_uses(files: list[Path]) -> dict[str, str]:
 
 
 def manifest_key(module: str, suite: frozenset[str]) -> tuple[str | None, str | None]:
-    """(manifest key, problem) for a top-level module name; key None when pip-only."""
+    """(manifest key, problem) for a top-level module name; key None with a problem."""
     if module in suite or module in ROS_PACKAGES:
         return module, None
     if module in IMPORT_KEYS:
@@ -120,17 +118,13 @@ def manifest_problems(pkg_dir: Path, suite: frozenset[str], requirements: set[st
             key, problem = manifest_key(module, suite)
             if problem:
                 problems.append(f"{name}: {where} {problem}")
-            elif key is None:
-                if PIP_ONLY[module] not in requirements:
-                    problems.append(f"{name}: {where} imports '{module}' (no rosdep key) but "
-                                    f"no requirements*.txt lists '{PIP_ONLY[module]}'")
             else:
                 if uses is runtime:
                     used_keys.add(key)
                 if key not in allowed:
                     problems.append(f"{name}: {where} imports '{module}' but package.xml "
                                     f"does not declare <{kind}>{key}</{kind}>")
-    third_party = {k for k in IMPORT_KEYS.values() if k}
+    third_party = set(IMPORT_KEYS.values())
     for key in sorted(declared - used_keys):
         if key in suite or key in third_party:
             problems.append(f"{name}: package.xml declares <exec_depend>{key}</exec_depend> "
@@ -186,7 +180,8 @@ def write_package(root: Path, name: str, deps: list[str], code: str) -> Path:
 def test_checker_reports_each_kind_of_manifest_error(tmp_path: Path) -> None:
     suite = frozenset({"auv_common", "auv_bringup", "auv_fake"})
     reqs = {"mcap"}
-    ok = write_package(tmp_path, "auv_fake", ["python3-yaml", "auv_common", "auv_bringup"],
+    ok = write_package(tmp_path, "auv_fake", ["python3-yaml", "auv_common", "auv_bringup",
+                                              "python3-mcap-pip"],
                        "import os\nimport yaml.constructor\nfrom auv_common import ros_io\n"
                        "from auv_fake import x\nimport mcap\n"
                        "def f(a):\n    return a.get_package_share_directory('auv_bringup')\n")
@@ -199,14 +194,75 @@ def test_checker_reports_each_kind_of_manifest_error(tmp_path: Path) -> None:
     assert any("<exec_depend>nav_msgs</exec_depend>" in p for p in problems), problems
     assert any("declares <exec_depend>auv_common</exec_depend>" in p for p in problems), problems
     assert any("declares <exec_depend>python3-yaml</exec_depend>" in p for p in problems)
-    assert len(problems) == 5, problems  # + auv_bringup unused
+    assert len(problems) == 6, problems  # + auv_bringup and python3-mcap-pip unused
 
     (ok / "auv_fake" / "__init__.py").write_text("import dask\nimport requests_oauthlib\n")
     (ok / "test" / "test_x.py").write_text("import scipy.linalg\n")
     problems = manifest_problems(ok, suite, set())
-    assert any("no requirements*.txt lists 'dask'" in p for p in problems), problems
+    assert any("'dask'" in p and "<exec_depend>python3-dask-distributed-pip</exec_depend>" in p
+               for p in problems), problems
     assert any("'requests_oauthlib'" in p and "IMPORT_KEYS" in p for p in problems), problems
     assert any("<test_depend>python3-scipy</test_depend>" in p for p in problems), problems
+
+
+ROSDEP_DATA = ROOT / "tests" / "data" / "rosdistro"  # a subset of ros/rosdistro (its header)
+SUITE_ROSDEP = ROOT / "rosdep" / "auv_suite.yaml"
+
+
+def rosdep_env(tmp_path: Path, *yaml_files: Path) -> dict[str, str]:
+    """An offline rosdep: its sources list (the files given), cache and rosdistro index (the
+    test data's jazzy) under tmp_path; `rosdep update` run once."""
+    sources = tmp_path / "sources.list.d"
+    sources.mkdir(parents=True)
+    (sources / "20-test.list").write_text("".join(f"yaml file://{f}\n" for f in yaml_files))
+    env = dict(os.environ, ROS_HOME=str(tmp_path / "ros_home"), ROSDEP_SOURCE_PATH=str(sources),
+               ROSDISTRO_INDEX_URL=f"file://{ROSDEP_DATA / 'index-v4.yaml'}", ROS_DISTRO="jazzy")
+    run = subprocess.run([str(VENV_BIN / "rosdep"), "update", "--rosdistro", "jazzy"], env=env,
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stdout + run.stderr
+    return env
+
+
+def rosdep_resolve(env: dict[str, str], keys: list[str]) -> dict[str, str]:
+    """key -> what rosdep installs for it on Ubuntu 24.04 (noble) with Jazzy ('' if nothing):
+    one `rosdep resolve` of all keys, read by its #ROSDEP[key] sections."""
+    run = subprocess.run([str(VENV_BIN / "rosdep"), "resolve", *keys, "--os=ubuntu:noble",
+                          "--rosdistro=jazzy"], env=env, capture_output=True, text=True,
+                         timeout=120)
+    out: dict[str, list[str]] = {}
+    key = None
+    for line in run.stdout.splitlines():
+        m = re.fullmatch(r"#ROSDEP\[(.+)\]", line)
+        if m:
+            key = m[1]
+            out[key] = []
+        elif line and not line.startswith("#") and key is not None:
+            out[key].append(line)
+    assert set(out) == set(keys), run.stdout + run.stderr
+    return {k: " ".join(v) for k, v in out.items()}
+
+
+@pytest.mark.processes
+def test_rosdep_resolves_every_declared_key_on_ubuntu_noble(tmp_path: Path) -> None:
+    """rosdep itself, offline: every key the package.xml files declare resolves on Ubuntu 24.04
+    with the suite's rosdep file and rosdistro's entries (tests/data/rosdistro); without the
+    suite's file its own keys resolve to nothing."""
+    env = rosdep_env(tmp_path / "full", SUITE_ROSDEP, ROSDEP_DATA / "rosdep" / "python.yaml")
+    run = subprocess.run([str(VENV_BIN / "rosdep"), "keys", "--from-paths", str(ROOT / "src"),
+                          "--ignore-src"], env=env, capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stdout + run.stderr
+    keys = sorted(run.stdout.split())
+    assert {"rclpy", "python3-numpy", "python3-mcap-pip"} <= set(keys), keys
+    resolved = rosdep_resolve(env, keys)
+    missing = [k for k, v in resolved.items() if not v]
+    assert not missing, (f"no rosdep rule on ubuntu:noble for {missing}: define it in "
+                         f"{SUITE_ROSDEP} or add rosdistro's entry to {ROSDEP_DATA}")
+    assert resolved["rclpy"] == "ros-jazzy-rclpy" and resolved["python3-mcap-pip"] == "mcap"
+    suite_keys = sorted(yaml.safe_load(SUITE_ROSDEP.read_text()))
+    assert set(suite_keys) <= set(keys)  # the file defines only what a manifest uses
+    bare = rosdep_resolve(rosdep_env(tmp_path / "bare", ROSDEP_DATA / "rosdep" / "python.yaml"),
+                          suite_keys)
+    assert bare == dict.fromkeys(suite_keys, ""), bare
 
 
 def test_ruff_knows_every_suite_package_as_first_party() -> None:

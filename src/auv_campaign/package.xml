@@ -3,11 +3,11 @@
 <package format="3">
   <name>auv_campaign</name>
   <version>0.1.0</version>
-  <description>Robustness campaigns: sampled scenarios on a batched (numpy) closed loop.</description>
+  <description>Robustness campaigns: sampled scenarios on the closed loop of auv-offline.</description>
   <maintainer email="maintainers@auv-fsmc.invalid">AUV FSMC maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <!-- dask[distributed] (optional, for a Dask scheduler): no rosdep key, from pip -->
+  <exec_depend>python3-dask-distributed-pip</exec_depend>  <!-- a Dask scheduler; rosdep/auv_suite.yaml -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>auv_common</exec_depend>

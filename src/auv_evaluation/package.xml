@@ -7,7 +7,7 @@
   <maintainer email="maintainers@auv-fsmc.invalid">AUV FSMC maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <!-- mcap (auv_evaluation.bag's raw MCAP reader): no rosdep key, from pip (requirements.txt) -->
+  <exec_depend>python3-mcap-pip</exec_depend>  <!-- the raw MCAP reader; rosdep/auv_suite.yaml -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

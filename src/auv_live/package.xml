@@ -15,7 +15,7 @@
   <exec_depend>auv_common</exec_depend>
   <exec_depend>auv_bag_tools</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
-  <!-- foxglove-sdk from PyPI (requirements.txt): no rosdep key -->
+  <exec_depend>python3-foxglove-sdk-pip</exec_depend>  <!-- rosdep/auv_suite.yaml -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-ruff-pip</test_depend>
