@@ -50,6 +50,30 @@ def test_good_bag_evaluates(good_bag: Path, tmp_path: Path) -> None:
     assert (tmp_path / "fsmc_metrics.json").is_file()
 
 
+def test_a_single_mcap_file_evaluates_like_its_bag(good_bag: Path, tmp_path: Path) -> None:
+    """The .mcap alone (what Foxglove and the mcap tools write) is taken where the bag folder
+    is: the same metrics, read indexed (not as a recovery); another file is named."""
+    import json
+
+    from auv_evaluation.metrics import METRIC_ARRAYS
+
+    single = tmp_path / "run.mcap"
+    shutil.copy(next(good_bag.glob("*.mcap")), single)
+    folder, file = tmp_path / "folder", tmp_path / "file"
+    assert _evaluate(good_bag, folder).returncode == 0
+    r = _evaluate(single, file)
+    assert r.returncode == 0, r.stderr
+    a = json.loads((folder / "metrics.json").read_text())[0]
+    b = json.loads((file / "metrics.json").read_text())[0]
+    assert b["law"] == "run" and b["recovered"] is None and b["samples"] == a["samples"]
+    for key in METRIC_ARRAYS:
+        assert b[key] == a[key], key
+    other = tmp_path / "notes.txt"
+    other.write_text("not a bag\n")
+    _assert_one_line_error(_evaluate(other, tmp_path / "o"),
+                           "not a bag (a rosbag2 folder or an .mcap file)")
+
+
 def _assert_one_line_error(r: subprocess.CompletedProcess, *needles: str) -> None:
     assert r.returncode == 2, (r.returncode, r.stderr)
     lines = r.stderr.strip().splitlines()
@@ -98,12 +122,17 @@ def test_bag_missing_a_topic_is_named(good_bag: Path, tmp_path: Path) -> None:
     _assert_one_line_error(_evaluate(bag, tmp_path / "out"), "/cmd/wrench")
 
 
+@pytest.mark.parametrize("source", ["folder", "mcap file"])
 def test_replay_to_recorder_round_trip_keeps_every_message(good_bag: Path, tmp_path: Path,
-                                                          runner) -> None:
+                                                          runner, source: str) -> None:
     copy = tmp_path / "copy"
+    played = good_bag
+    if source == "mcap file":
+        played = tmp_path / "run.mcap"
+        shutil.copy(next(good_bag.glob("*.mcap")), played)
     rec = runner.start("recorder", [BIN / "recorder", "--out", copy, "--ros-args",
                                     "--params-file", CONFIG])
-    rep = runner.start("replay", [BIN / "auv-replay", good_bag, "--rate", "1",
+    rep = runner.start("replay", [BIN / "auv-replay", played, "--rate", "1",
                                   "--wait-subscribers", "1"])
     assert runner.wait(rep, 60) and rep.rc == 0, runner.logs()
     assert runner.wait(rec, 30) and rec.rc == 0, runner.logs()  # ends after the replayed "done"

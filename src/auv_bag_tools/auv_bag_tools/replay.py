@@ -92,8 +92,10 @@ def main(args: list[str] | None = None) -> int:
     if opts.rate <= 0:
         print(f"auv-replay: --rate must be > 0, got {opts.rate}", file=sys.stderr)
         return 2
-    if not (opts.bag / "metadata.yaml").is_file():
-        print(f"auv-replay: {opts.bag}: not a rosbag2 folder (no metadata.yaml)", file=sys.stderr)
+    if not ((opts.bag / "metadata.yaml").is_file()
+            or (opts.bag.is_file() and opts.bag.suffix == ".mcap")):
+        print(f"auv-replay: {opts.bag}: not a rosbag2 folder (no metadata.yaml) or an .mcap "
+              "file", file=sys.stderr)
         return 2
 
     return run_node(lambda: ReplayNode(opts.bag, opts.rate, opts.topics, opts.wait_subscribers),

@@ -222,7 +222,7 @@ def _read_sequential(path: Path, out: BagContents, rename: Mapping[str, str]) ->
     from mcap.records import Channel, Message, Schema
     from mcap.stream_reader import StreamReader
 
-    files = sorted(path.glob("*.mcap"))
+    files = [path] if path.is_file() else sorted(path.glob("*.mcap"))
     if not files:
         raise BagError(f"{path}: no metadata.yaml and no .mcap file: not a bag")
     typestore = get_typestore(Stores.ROS2_JAZZY)
@@ -254,7 +254,8 @@ def read_bag(path: str | Path, recover: bool = False, require: bool = True,
              rename: Mapping[str, str] | None = None) -> BagContents:
     """Decode the suite topics of a bag; raise BagError with a one-line reason.
 
-    A folder without metadata.yaml (a recorder that was killed) is read record by
+    ``path``: a rosbag2 folder, or a single .mcap file (what Foxglove and the mcap tools
+    write). A folder without metadata.yaml (a recorder that was killed) is read record by
     record, keeping every complete chunk; ``recover=True`` does that for any bag.
     ``require=False`` accepts a bag without the topics a trajectory needs. ``rename``
     maps a bag's own topic names to the suite's (e.g. another stack's odometry topic
@@ -264,9 +265,11 @@ def read_bag(path: str | Path, recover: bool = False, require: bool = True,
     path = Path(path)
     if not path.exists():
         raise BagError(f"{path}: no such bag")
+    if path.is_file() and path.suffix != ".mcap":
+        raise BagError(f"{path}: not a bag (a rosbag2 folder or an .mcap file)")
     out = BagContents(path)
     try:
-        if recover or not (path / "metadata.yaml").exists():
+        if recover or (path.is_dir() and not (path / "metadata.yaml").exists()):
             _read_sequential(path, out, rename)
         else:
             _read_indexed(path, out, rename)

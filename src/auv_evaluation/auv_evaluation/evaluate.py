@@ -85,7 +85,7 @@ def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None
     """
     info = bag_run_info(path)
     contents = read_bag(path, recover, require=False, rename=rename)
-    label = info.get("controller.law", path.name)
+    label = info.get("controller.law", path.stem if path.is_file() else path.name)
     t_ss = _setting(info, cfg, "scenario.t_ss", 60.0) if t_ss is None else t_ss
     U_d = _setting(info, cfg, "guidance.U_d", 2.0) if U_d is None else U_d
     missing = [t for t in (TOPIC_STATE, TOPIC_WRENCH, *GUIDANCE_TOPICS) if not contents.rows[t]]
