@@ -207,6 +207,7 @@ def test_checker_reports_each_kind_of_manifest_error(tmp_path: Path) -> None:
 
 ROSDEP_DATA = ROOT / "tests" / "data" / "rosdistro"  # a subset of ros/rosdistro (its header)
 SUITE_ROSDEP = ROOT / "rosdep" / "auv_suite.yaml"
+ROS_PATHS = ("AMENT_PREFIX_PATH", "ROS_PACKAGE_PATH", "COLCON_PREFIX_PATH", "CMAKE_PREFIX_PATH")
 
 
 def rosdep_env(tmp_path: Path, *yaml_files: Path) -> dict[str, str]:
@@ -215,7 +216,10 @@ def rosdep_env(tmp_path: Path, *yaml_files: Path) -> dict[str, str]:
     sources = tmp_path / "sources.list.d"
     sources.mkdir(parents=True)
     (sources / "20-test.list").write_text("".join(f"yaml file://{f}\n" for f in yaml_files))
-    env = dict(os.environ, ROS_HOME=str(tmp_path / "ros_home"), ROSDEP_SOURCE_PATH=str(sources),
+    # no ament / ROS package paths: with them `rosdep keys --ignore-src` leaves out the packages
+    # they hold (rclpy of the venv's wheels, when a path names it), and the keys are the test's
+    env = {k: v for k, v in os.environ.items() if k not in ROS_PATHS}
+    env.update(ROS_HOME=str(tmp_path / "ros_home"), ROSDEP_SOURCE_PATH=str(sources),
                ROSDISTRO_INDEX_URL=f"file://{ROSDEP_DATA / 'index-v4.yaml'}", ROS_DISTRO="jazzy")
     run = subprocess.run([str(VENV_BIN / "rosdep"), "update", "--rosdistro", "jazzy"], env=env,
                          capture_output=True, text=True, timeout=120)
