@@ -198,14 +198,14 @@ def _draw_text(campaign: Campaign, draw: Mapping[str, float], top: int | None = 
 def write_json(path: Path, campaign: Campaign, records: Sequence[Record],
                info: Mapping[str, Any], summ: Mapping[str, Any]) -> None:
     """campaign.json: the campaign, run info, per-law summary, one record per trial."""
+    v = spec(campaign)
     doc = {
         "campaign": {"name": campaign.name, "file": campaign.source,
                      "base": campaign.base_path, "seed": campaign.seed,
                      "trials": campaign.n_trials, "laws": list(campaign.laws),
                      "overrides": campaign.overrides,
                      "parameters": {d.name: d.describe() for d in campaign.parameters},
-                     "spec_bounds": dict(spec(campaign).bounds),
-                     "spec_inclusive": spec(campaign).inclusive,
+                     "spec_bounds": dict(v.bounds), "spec_inclusive": v.inclusive,
                      "notes": list(campaign.notes)},
         "run": dict(info),
         "summary": summ,

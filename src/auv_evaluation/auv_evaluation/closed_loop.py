@@ -208,13 +208,18 @@ def run_closed_loop(cfg: Mapping[str, object], law: str | None = None,
     A mission (a path with an end) stops at the first step whose virtual target has
     reached the end, as sim_node does.
     """
-    su = setup(cfg, law, duration)
+    return _logged(setup(cfg, law, duration), mode)[0]
+
+
+def _logged(su: Setup, mode: str | None) -> tuple[dict[str, np.ndarray], int, int, tuple]:
+    """(trajectory columns, its vehicle's included, with what the vehicle derives; last row k,
+    ending, metric values) of a :class:`Setup` run with a full log."""
     v = vehicle(su.vehicle)
     names = COLUMNS + v.columns
     log = np.empty((su.n, len(names)))
-    k, _, _ = simulate(su, log, mode)
+    k, ending, values = simulate(su, log, mode)
     traj = {name: log[:k + 1, i] for i, name in enumerate(names)}
-    return v.derive(traj, su.plant.dt) if v.derive is not None else traj
+    return (v.derive(traj, su.plant.dt) if v.derive is not None else traj), k, ending, values
 
 
 def run_metrics(cfg: Mapping[str, object], law: str | None = None,
@@ -227,12 +232,7 @@ def run_metrics(cfg: Mapping[str, object], law: str | None = None,
     if v.metrics is None:
         k, ending, values = simulate(su, np.empty((0, len(COLUMNS))), mode)
         return metrics_dict(values, su.law, su.t_ss), k * su.plant.dt, ENDINGS[ending]
-    names = COLUMNS + v.columns  # a vehicle with metrics of its own: from its log
-    log = np.empty((su.n, len(names)))
-    k, ending, values = simulate(su, log, mode)
-    traj = {name: log[:k + 1, i] for i, name in enumerate(names)}
-    if v.derive is not None:
-        traj = v.derive(traj, su.plant.dt)
+    traj, k, ending, values = _logged(su, mode)  # metrics of its own: from its log
     m = metrics_dict(values, su.law, su.t_ss)
     m.update(v.metrics(traj, su.plant, su.t_ss))
     return m, k * su.plant.dt, ENDINGS[ending]

@@ -41,10 +41,9 @@ from auv_evaluation.bag import (
 from auv_evaluation.metrics import (
     actuator_metrics,
     compute_metrics,
-    spec_failures,
     steady_window,
 )
-from auv_evaluation.vehicles import vehicle
+from auv_evaluation.vehicles import failures, vehicle
 
 
 def bag_run_info(path: Path) -> dict[str, str]:
@@ -127,8 +126,7 @@ def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None
         dt = float(np.median(np.diff(traj["t"])))
     model = str(info.get("plant.model") or ("remus100" if "delta_s" in traj else "paper"))
     v = vehicle(model)  # its bounds: the paper's, or the REMUS 100 targets (fins included)
-    metrics["spec_failures"] = spec_failures({**metrics, **metrics.get("actuators", {})},
-                                             v.bounds, v.inclusive)
+    metrics["spec_failures"] = failures({**metrics, **metrics.get("actuators", {})}, model)
     metrics["spec"] = {"name": v.bounds_name, "bounds": dict(v.bounds),
                        "inclusive": v.inclusive}
     metrics["bag"] = str(path)
