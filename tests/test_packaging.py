@@ -46,8 +46,9 @@ IMPORT_KEYS: dict[str, str] = {
 }
 # ROS packages: import name == package name == rosdep key.
 ROS_PACKAGES = frozenset({
-    "rclpy", "ament_index_python", "builtin_interfaces", "geometry_msgs", "nav_msgs",
-    "rcl_interfaces", "rosgraph_msgs", "sensor_msgs", "std_msgs", "visualization_msgs",
+    "rclpy", "ament_index_python", "builtin_interfaces", "diagnostic_msgs", "geometry_msgs",
+    "nav_msgs", "rcl_interfaces", "rosgraph_msgs", "sensor_msgs", "std_msgs",
+    "visualization_msgs",
 })
 # Calls whose string argument names a package used at run time without an import.
 SHARE_LOOKUPS = frozenset({"get_package_share_directory", "get_package_prefix"})

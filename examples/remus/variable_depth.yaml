@@ -113,6 +113,22 @@
       rate_u: 0.5
       rate_q: 0.5
       width: 0.25
+    diagnostics:             # /diagnostics of every node (docs/diagnostics.md), wall time
+      period: 1.0            # s between messages
+      rejected_warn: 1       # inputs rejected within one period
+      rejected_error: 100
+      stall_warn: 2.0        # s without a step while a run is under way
+      stall_error: 10.0
+      wrench_wait_warn: 1.0  # s, sim: longest wait for the controller's answer
+      wrench_wait_error: 5.0
+      envelope_warn: 0.8     # sim: fraction of sim.max_depth / sim.max_pitch reached
+      envelope_error: 0.95
+      saturation_warn: 0.5   # controller: fraction of steps with a saturated wrench
+      saturation_error: 0.95
+      shortfall_warn: 0.25   # controller, actuated: |asked - achieved| / the law's limit
+      shortfall_error: 0.75
+      dropped_warn: 1        # recorder: messages DDS reports lost
+      dropped_error: 100
     live:                    # live_bridge (auv_live): Foxglove WebSocket server
       host: 127.0.0.1        # loopback only unless you name another address
       port: 8765             # 0: any free port (the node logs the URL)

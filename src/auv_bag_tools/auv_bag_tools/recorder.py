@@ -24,7 +24,7 @@ from rclpy.utilities import remove_ros_args
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from auv_common import ros_io
+from auv_common import health, ros_io
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 
 # Parameters stored in the bag's metadata custom_data (auv.<name>) for the evaluator.
@@ -81,6 +81,7 @@ class RecorderNode(SuiteNode):
                  wait_for: tuple[str, ...] = ()) -> None:
         super().__init__("recorder")
         run_info = declare_and_validate(self, RUN_INFO)
+        diagnostics = declare_and_validate(self, ("diagnostics",))
         self.bag = BagWriter(out, ros_io.SUITE_TOPICS,
                              {f"auv.{k}": str(v) for k, v in run_info.items()})
         self.grace = grace
@@ -104,11 +105,15 @@ class RecorderNode(SuiteNode):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(flush_period, self.on_flush, clock=self.steady)
         self.create_timer(0.05, self.on_tick, clock=self.steady)
+        self.lost = health.PeriodCounter()  # messages DDS reports lost to this recorder
+        self.written = health.PeriodCounter()
+        self.start_diagnostics(diagnostics)
         self.get_logger().info(f"recording {len(ros_io.SUITE_TOPICS)} topics to {out}")
 
     def subscribe(self, topic: str) -> None:
         events = SubscriptionEventCallbacks(
-            matched=lambda info: self.on_matched(topic, info.current_count))
+            matched=lambda info: self.on_matched(topic, info.current_count),
+            message_lost=lambda info: self.on_lost(topic, info.total_count_change))
         self.create_subscription(ros_io.SUITE_TOPICS[topic], topic,
                                  lambda data: self.on_raw(topic, data),
                                  ros_io.qos_for(topic, "record"), raw=True,
@@ -118,6 +123,21 @@ class RecorderNode(SuiteNode):
         if count > self.matched[topic]:
             self.last_match = time.monotonic()
         self.matched[topic] = count
+
+    def on_lost(self, topic: str, count: int) -> None:
+        self.lost.add(count)
+        self.get_logger().warning(f"{count} messages on {topic} lost before they reached "
+                                  "the recorder", throttle_duration_sec=1.0)
+
+    def diagnose(self, report: health.Health, now: float) -> None:
+        written = self.written.take()
+        report.add(written=self.written.total, written_in_period=written,
+                   topics=sum(1 for n in self.bag.counts.values() if n))
+        report.measure("dropped", float(self.lost.total), self.limits["dropped"],
+                       "{v:.0f} messages lost before the recorder (DDS)")
+        missing = self.unmatched()
+        if missing and self.receiving:
+            report.add(unmatched=", ".join(missing))
 
     def join_state(self) -> None:
         """Subscribe to the state once every --wait-for topic has a matched writer (from the
@@ -133,6 +153,7 @@ class RecorderNode(SuiteNode):
         if now - self.flushed_at >= self.flush_period:  # docs/reliability.md #35
             self.on_flush()
         self.bag.write(topic, time.time_ns(), data)
+        self.written.add()
         self.last_activity = now
         if not self.receiving:
             self.receiving = True

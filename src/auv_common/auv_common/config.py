@@ -268,11 +268,69 @@ def _build_schema() -> dict[str, ParamSpec]:
         ParamSpec("fuzzy.width", float, "Gaussian set width on the normalised input (narrower "
                   "sets than 0.05 make a step function, and overflow the inference)",
                   lo=0.05, hi=2.0),
+        *_diagnostics_specs(),
     ]
     return {s.name: s for s in specs}
 
 
+def _diagnostics_specs() -> list[ParamSpec]:
+    """/diagnostics: the period and the WARN / ERROR thresholds every node reads
+    (docs/diagnostics.md). Defaults: a params file from before /diagnostics still runs."""
+    frac = dict(lo=0.0, hi=1.0)
+    specs = [ParamSpec("diagnostics.period", float, "wall seconds between /diagnostics "
+                       "messages [s]", lo=0.05, hi=60.0, default=1.0)]
+    for what, desc, unit, kw, warn, error in (
+            ("rejected", "inputs or outputs rejected within one period", "", dict(lo=0.0),
+             1.0, 100.0),
+            ("stall", "wall seconds without a step while a run is under way", " [s]",
+             dict(lo=0.0, lo_open=True), 2.0, 10.0),
+            ("wrench_wait", "sim: longest wait for the controller's answer within one "
+             "period", " [s]", dict(lo=0.0, lo_open=True), 1.0, 5.0),
+            ("envelope", "sim: fraction of the envelope used (depth / sim.max_depth, "
+             "|theta| / sim.max_pitch)", "", frac, 0.8, 0.95),
+            ("saturation", "controller: fraction of one period's steps with a saturation "
+             "bit", "", frac, 0.5, 0.95),
+            ("shortfall", "controller, actuated vehicle: largest |asked - achieved| wrench "
+             "within one period, as a fraction of the law's limit", "", dict(lo=0.0),
+             0.25, 0.75),
+            ("dropped", "recorder: messages DDS reports lost, in all", "", dict(lo=0.0),
+             1.0, 100.0)):
+        for level, value in (("warn", warn), ("error", error)):
+            specs.append(ParamSpec(f"diagnostics.{what}_{level}", float,
+                                   f"/diagnostics {level.upper()} at this {desc}{unit}",
+                                   default=value, **kw))
+    return specs
+
+
 SCHEMA: dict[str, ParamSpec] = _build_schema()
+
+# Parameters a running node takes through SetParameters (``ros2 param set``): gains and limits.
+# Validated as at start; applied from the node's next control step (docs/parameters.md). Every
+# other parameter is read-only once the node runs; STRUCTURAL says why for the ones a user
+# most often tries.
+TUNABLE: frozenset[str] = frozenset(
+    [f"guidance.{k}" for k in ("k1", "k2", "delta_z", "gamma", "U_d", "diff_omega", "cf_omega",
+                               "cf_q_max", "cf_rate_max")]
+    + [f"controller.{k}" for k in ("k3", "k4", "kappa_u", "kappa_q", "tau_u_max", "tau_q_max",
+                                   "boundary_layer_u", "boundary_layer_q", "dob_omega_u",
+                                   "dob_omega_q", "sigma_gain")]
+    + [name for name in SCHEMA if name.startswith("fuzzy.")])
+STRUCTURAL: dict[str, str] = {
+    "plant.model": "the vehicle's equations of motion are chosen when the node starts",
+    "controller.law": "the law (its state and its inputs) is chosen when the node starts",
+    "sim.dt": "the control period fixes every node's step stamps and the plant's "
+              "integration",
+    "path.type": "the path's shape is chosen at start; send a new mission on /mission/path "
+                 "instead",
+    "sim.mode": "lockstep or realtime is chosen when the node starts",
+}
+
+
+def read_only_reason(name: str) -> str:
+    """Why ``name`` cannot be set on a running node."""
+    why = STRUCTURAL.get(name, "it is read at start only; the tunable ones are the gains "
+                               "and limits (docs/parameters.md)")
+    return f"parameter '{name}' is read-only: {why}; restart the node to change it"
 # Parameter namespaces another package owns and validates (its nodes' own schema): a params
 # file may hold them beside the core ones.
 # str parameters that name a file: free text, not a choice (a relative path is taken from the

@@ -26,7 +26,7 @@ import ctypes
 import os
 import time
 from pathlib import Path
-from typing import MutableMapping
+from typing import Mapping, MutableMapping
 
 from rclpy.node import Node
 from rclpy.utilities import get_rmw_implementation_identifier
@@ -94,3 +94,30 @@ def detach_participant_listener(node: Node, timeout: float = 0.5) -> str:
         if time.monotonic() >= deadline:
             return f"timed out after {timeout:.3g} s (ReturnCode_t {rc})"
         time.sleep(0.001)  # the callback in flight takes the mutex to leave
+
+
+# What in the environment decides which participants meet (ROS 2 Jazzy's variables, then
+# Fast DDS's): printed where discovery seems not to happen.
+DISCOVERY_VARIABLES = ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_STATIC_PEERS",
+                       "ROS_LOCALHOST_ONLY", "FASTDDS_BUILTIN_TRANSPORTS", PROFILE_ENV,
+                       "ROS_DISCOVERY_SERVER")
+
+
+def discovery_environment(environ: Mapping[str, str]) -> str:
+    """The discovery settings of ``environ`` in one line, with what each one blocks."""
+    parts = []
+    for name in DISCOVERY_VARIABLES:
+        value = environ.get(name)
+        if name == "ROS_DOMAIN_ID":
+            parts.append(f"ROS_DOMAIN_ID={value or 0} (every node of the run needs the same)")
+        elif value is None:
+            continue
+        elif name == "ROS_AUTOMATIC_DISCOVERY_RANGE" and value.upper() == "OFF":
+            parts.append(f"{name}=OFF (no automatic discovery: only ROS_STATIC_PEERS meet)")
+        elif name == "ROS_AUTOMATIC_DISCOVERY_RANGE" and value.upper() == "LOCALHOST":
+            parts.append(f"{name}=LOCALHOST (this host only)")
+        else:
+            parts.append(f"{name}={value}")
+    if "ROS_AUTOMATIC_DISCOVERY_RANGE" not in environ:
+        parts.append("ROS_AUTOMATIC_DISCOVERY_RANGE unset (SUBNET)")
+    return "; ".join(parts)

@@ -21,10 +21,18 @@ import this module. Field mapping (also in the README interface table):
   angular.x = alpha_dot |
 | /guidance/frenet_error | geometry_msgs/PointStamped | x = x_e, y = nu_e, z = z_e |
 | /guidance/virtual_target | geometry_msgs/PointStamped | x = x_F, y = s, z = z_F |
+| /guidance/progress | geometry_msgs/Vector3Stamped | x = s, y = s_end (inf: no end),
+  z = the last waypoint's index (-1: not a waypoint path); the sim ends a mission by it |
 | /controller/gains | geometry_msgs/Vector3Stamped | x = kappa_u, y = kappa_q,
   z = saturation bits (1: tau_u, 2: tau_q) |
 | /sim/status | std_msgs/String | "running", "done", "envelope: ..." (transient local) |
 | /suite/events | std_msgs/String | rejected inputs and other faults, one line each |
+| /diagnostics | diagnostic_msgs/DiagnosticArray | each node's health at diagnostics.period
+  (wall): one status named after the node, level OK / WARN / ERROR, key-values |
+| /parameter_events | rcl_interfaces/ParameterEvent | rclpy's: every accepted parameter set
+  (recorded) |
+| /mission/path | nav_msgs/Path | a mission for the guidance: poses' positions in world_ned
+  (x, y ignored, z down) |
 | /scene/path | nav_msgs/Path | the reference path in world_ned, once per run (transient local) |
 | /scene/markers | visualization_msgs/MarkerArray | vehicle body, virtual target, LOS line |
 | /scene/errors | geometry_msgs/Vector3Stamped | x = s_e [m], y = nu_e [rad], z = U_e [m/s] |
@@ -37,6 +45,7 @@ import struct
 from typing import Sequence
 
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import (
     AccelStamped,
     Point,
@@ -48,7 +57,14 @@ from geometry_msgs.msg import (
 )
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rcl_interfaces.msg import ParameterEvent
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_parameter_events,
+)
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -72,9 +88,13 @@ TOPIC_REFERENCE = "/guidance/reference"
 TOPIC_FEEDFORWARD = "/guidance/feedforward"
 TOPIC_FRENET_ERROR = "/guidance/frenet_error"
 TOPIC_VIRTUAL_TARGET = "/guidance/virtual_target"
+TOPIC_PROGRESS = "/guidance/progress"  # the mission the guidance follows, and how far along
 TOPIC_GAINS = "/controller/gains"
 TOPIC_STATUS = "/sim/status"
 TOPIC_EVENTS = "/suite/events"
+TOPIC_DIAGNOSTICS = "/diagnostics"  # REP-107's topic (rqt_robot_monitor, Foxglove)
+TOPIC_PARAMETER_EVENTS = "/parameter_events"  # rclpy's own, recorded (never replayed)
+TOPIC_MISSION = "/mission/path"  # a planner's mission for the guidance
 # Scene for viewers (auv_live scene_node), sampled at scene.rate in sim time, in FRAME_WORLD.
 TOPIC_SCENE_PATH = "/scene/path"
 TOPIC_SCENE_MARKERS = "/scene/markers"
@@ -95,24 +115,32 @@ SUITE_TOPICS: dict[str, type] = {
     TOPIC_FEEDFORWARD: AccelStamped,
     TOPIC_FRENET_ERROR: PointStamped,
     TOPIC_VIRTUAL_TARGET: PointStamped,
+    TOPIC_PROGRESS: Vector3Stamped,
     TOPIC_GAINS: Vector3Stamped,
     TOPIC_STATUS: String,
     TOPIC_EVENTS: String,
     TOPIC_STATE_TRUE: Odometry,
     TOPIC_ACTUATOR_CMD: JointState,
     TOPIC_ACTUATORS: JointState,
+    TOPIC_DIAGNOSTICS: DiagnosticArray,
+    TOPIC_PARAMETER_EVENTS: ParameterEvent,
+    TOPIC_MISSION: PathMsg,
     **SCENE_TOPICS,
 }
+# Recorded, but not published again by auv-replay: rclpy's parameter events, and missions
+# (a replayed mission would be followed by a guidance node listening).
+NOT_REPLAYED = (TOPIC_PARAMETER_EVENTS, TOPIC_MISSION)
 
 # What sim_node, los_guidance_node and fsmc_controller_node publish (a recorder's --wait-for).
 LOOP_TOPICS = (TOPIC_CLOCK, TOPIC_STATUS, TOPIC_WRENCH, TOPIC_GAINS, TOPIC_LOS, TOPIC_REFERENCE,
-               TOPIC_FEEDFORWARD, TOPIC_FRENET_ERROR, TOPIC_VIRTUAL_TARGET)
+               TOPIC_FEEDFORWARD, TOPIC_FRENET_ERROR, TOPIC_VIRTUAL_TARGET, TOPIC_PROGRESS)
 # ... and in addition where the vehicle has sensors and actuators (plant.model remus100).
 ACTUATED_TOPICS = (TOPIC_STATE_TRUE, TOPIC_ACTUATOR_CMD, TOPIC_ACTUATORS)
 
 # Rare topics whose every message is a distinct fact for a viewer: the live bridge's rate
 # cap (live.max_rate) never drops them.
-UNCAPPED_TOPICS = (TOPIC_STATUS, TOPIC_EVENTS, TOPIC_SCENE_PATH)
+UNCAPPED_TOPICS = (TOPIC_STATUS, TOPIC_EVENTS, TOPIC_SCENE_PATH, TOPIC_DIAGNOSTICS,
+                   TOPIC_MISSION)
 
 # Lockstep needs every message: reliable, and deep enough (writer and reader history) that
 # a slow reader (the recorder during a chunk flush) catches up instead of losing samples.
@@ -136,6 +164,11 @@ QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 QOS_VIEWER = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                         reliability=ReliabilityPolicy.BEST_EFFORT,
                         durability=DurabilityPolicy.VOLATILE)
+# A mission: reliable, the last one kept for a guidance node that starts after the planner
+# sent it (a planner that publishes volatile still matches).
+QOS_MISSION = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
 # The reference path is published once per run: latched, the last sample only.
 QOS_SCENE_PATH = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                             reliability=ReliabilityPolicy.RELIABLE,
@@ -151,6 +184,10 @@ def qos_for(topic: str, role: str) -> QoSProfile:
         return QOS_LATCHED
     if topic == TOPIC_SCENE_PATH:
         return QOS_SCENE_PATH
+    if topic == TOPIC_PARAMETER_EVENTS:
+        return qos_profile_parameter_events  # rclpy's writers are volatile
+    if topic == TOPIC_MISSION:
+        return QOS_MISSION
     return {"publish": QOS_PUBLISH, "record": QOS_RECORD, "subscribe": QOS_RELIABLE}[role]
 
 
@@ -465,3 +502,61 @@ def fill_scene_errors(m: Vector3Stamped, t_ns: int, scene) -> Vector3Stamped:
 
 def scene_errors_msg() -> Vector3Stamped:
     return _stamped(Vector3Stamped, 0, FRAME_FRENET)
+
+
+def diagnostics_msg(t_ns: int, name: str, level: int, message: str,
+                    values: dict[str, str]) -> DiagnosticArray:
+    """One node's /diagnostics message: a single status named ``name`` (the node)."""
+    status = DiagnosticStatus(level=bytes([level]), name=name, message=message,
+                              hardware_id="auv_suite",
+                              values=[KeyValue(key=k, value=v) for k, v in values.items()])
+    m = DiagnosticArray(status=[status])
+    set_stamp(m.header.stamp, t_ns)
+    return m
+
+
+def progress_msg(t_ns: int, s: float, s_end: float, last_waypoint: int) -> Vector3Stamped:
+    """/guidance/progress: the virtual target's s against the mission's end s_end."""
+    m = _stamped(Vector3Stamped, t_ns, FRAME_FRENET)
+    m.vector.x, m.vector.y, m.vector.z = float(s), float(s_end), float(last_waypoint)
+    return m
+
+
+def progress_from_msg(m: Vector3Stamped) -> tuple[float, float, int]:
+    """(s, s_end, last waypoint index) of a /guidance/progress message."""
+    return m.vector.x, m.vector.y, int(m.vector.z)
+
+
+def mission_from_msg(m: PathMsg) -> tuple[list[float], list[float]]:
+    """The waypoints (x, z) [m] of a /mission/path message: the poses' positions in
+    FRAME_WORLD (y is ignored: the guidance follows the vertical plane). ValueError naming
+    the field for an empty path, another frame or a non-finite position."""
+    if m.header.frame_id != FRAME_WORLD:
+        raise ValueError(f"header.frame_id {m.header.frame_id!r}: a mission must be given in "
+                         f"{FRAME_WORLD!r}")
+    if not m.poses:
+        raise ValueError("poses: the path is empty")
+    xs, zs = [], []
+    for i, pose in enumerate(m.poses):
+        frame = pose.header.frame_id
+        if frame not in ("", FRAME_WORLD):
+            raise ValueError(f"poses[{i}].header.frame_id {frame!r}: a mission must be given "
+                             f"in {FRAME_WORLD!r}")
+        x, z = pose.pose.position.x, pose.pose.position.z
+        if not (math.isfinite(x) and math.isfinite(z)):
+            raise ValueError(f"poses[{i}].pose.position ({x}, {z}): not finite")
+        xs.append(x)
+        zs.append(z)
+    return xs, zs
+
+
+def mission_msg(t_ns: int, xs: Sequence[float], zs: Sequence[float]) -> PathMsg:
+    """A /mission/path message through waypoints (x, z) in FRAME_WORLD, as a planner sends."""
+    m = _stamped(PathMsg, t_ns, FRAME_WORLD)
+    for x, z in zip(xs, zs):
+        pose = PoseStamped()
+        pose.header.frame_id = FRAME_WORLD
+        pose.pose.position.x, pose.pose.position.z = float(x), float(z)
+        pose.pose.orientation.w = 1.0
+        m.poses.append(pose)
+    return m

@@ -11,12 +11,23 @@ import time
 from typing import Any, Callable, Iterable, Mapping, NoReturn
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
-from auv_common import events, ros_io
-from auv_common.config import SCHEMA, ConfigError, ParamSpec, schema_names, validate
+from auv_common import events, health, ros_io
+from auv_common.config import (
+    SCHEMA,
+    TUNABLE,
+    ConfigError,
+    ParamSpec,
+    read_only_reason,
+    schema_names,
+    validate,
+    validate_changes,
+)
 from auv_common.exits import Exit
 from auv_common.fastdds import detach_participant_listener, use_suite_profile
 
@@ -26,14 +37,19 @@ def declare_and_validate(node: Node, prefixes: Iterable[str],
     """Declare the schema parameters under ``prefixes`` on ``node`` and validate their values.
 
     ``schema``: the core one, or a package's own with it (auv_live.params). Raises
-    ConfigError naming the first missing or bad parameter.
+    ConfigError naming the first missing or bad parameter. Parameters in config.TUNABLE are
+    declared writable (a SuiteNode validates and applies a change: :meth:`SuiteNode.tunable`),
+    every other one read-only with the reason in its description.
     """
     names = schema_names(prefixes, schema)
     for name in names:
         spec = schema[name]
+        tunable = name in TUNABLE
+        description = spec.description if tunable else (
+            f"{spec.description} ({read_only_reason(name)})")
         node.declare_parameter(name, None, ParameterDescriptor(
-            description=spec.description, additional_constraints=f"allowed {spec.range_text()}",
-            dynamic_typing=True, read_only=True))
+            description=description, additional_constraints=f"allowed {spec.range_text()}",
+            dynamic_typing=True, read_only=not tunable))
     values = {}
     for name in names:
         value = node.get_parameter(name).value
@@ -44,7 +60,11 @@ def declare_and_validate(node: Node, prefixes: Iterable[str],
 
 class SuiteNode(Node):
     """A node that can ask its main loop to stop with an exit code, and say what happened
-    on /suite/events (``events`` False: a node that publishes nothing, e.g. the recorder)."""
+    on /suite/events (``events`` False: a node that publishes nothing, e.g. the recorder).
+
+    :meth:`start_diagnostics` publishes the node's :meth:`diagnose` on /diagnostics every
+    ``diagnostics.period`` wall seconds; :meth:`tunable` takes parameter changes at runtime.
+    """
 
     def __init__(self, name: str, events: bool = True) -> None:
         super().__init__(name)
@@ -52,8 +72,12 @@ class SuiteNode(Node):
         self.exit_code = Exit.OK
         self.last_activity = time.monotonic()  # nodes that drain on exit update it
         self.rejected = 0  # inputs or outputs rejected (reject)
+        self.rejected_count = health.PeriodCounter()
         self.pub_events = (self.create_publisher(ros_io.String, ros_io.TOPIC_EVENTS,
                                                  ros_io.QOS_PUBLISH) if events else None)
+        self.pub_diagnostics = None
+        self.cfg: dict[str, Any] = {}  # tunable: the validated parameters, changes applied
+        self.pending: dict[str, Any] = {}  # accepted changes the next step applies
 
     def finish(self, code: Exit = Exit.OK) -> None:
         self.finished = True
@@ -61,13 +85,81 @@ class SuiteNode(Node):
 
     def event(self, text: str) -> None:
         """One line on /suite/events from this node: ``<node name>: <text>``."""
-        self.pub_events.publish(ros_io.String(data=events.line(self.get_name(), text)))
+        if self.pub_events is not None:
+            self.pub_events.publish(ros_io.String(data=events.line(self.get_name(), text)))
 
     def reject(self, text: str) -> None:
         """A rejected input or output: counted, on /suite/events, in the log (rate-limited)."""
         self.rejected += 1
+        self.rejected_count.add()
         self.event(text)
         self.get_logger().warning(text, throttle_duration_sec=1.0)
+
+    # -- /diagnostics ----------------------------------------------------------
+    def start_diagnostics(self, cfg: Mapping[str, Any]) -> None:
+        """Publish :meth:`diagnose` on /diagnostics now and every diagnostics.period (wall)."""
+        self.limits = {what: health.thresholds(cfg, what) for what in health.MEASURES}
+        self.pub_diagnostics = self.create_publisher(ros_io.DiagnosticArray,
+                                                     ros_io.TOPIC_DIAGNOSTICS,
+                                                     ros_io.QOS_PUBLISH)
+        self.create_timer(cfg["diagnostics.period"], self.publish_diagnostics,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.publish_diagnostics()
+
+    def publish_diagnostics(self) -> None:
+        report = health.Health()
+        report.measure("rejected_in_period", float(self.rejected_count.take()),
+                       self.limits["rejected"], "{v:.0f} inputs rejected (see /suite/events)")
+        report.add(rejected=self.rejected)
+        self.diagnose(report, time.monotonic())
+        self.pub_diagnostics.publish(ros_io.diagnostics_msg(
+            self.get_clock().now().nanoseconds, self.get_name(), report.level, report.message,
+            report.values))
+
+    def diagnose(self, report: health.Health, now: float) -> None:
+        """Add this node's checks and values to ``report`` (``now``: time.monotonic())."""
+
+    # -- parameters at runtime -------------------------------------------------
+    def tunable(self, cfg: dict[str, Any]) -> None:
+        """Take SetParameters on the declared TUNABLE parameters: validated against ``cfg``
+        as at start (a bad value is refused with the start-up check's reason), kept in
+        :attr:`pending` until the node's next step calls :meth:`take_changes`. An attempt on
+        a read-only one is refused by rclpy; this node says why on /suite/events."""
+        self.cfg = dict(cfg)
+        self.add_pre_set_parameters_callback(self._on_pre_set)
+        self.add_on_set_parameters_callback(self._on_set)
+
+    def _on_pre_set(self, params: list[Parameter]) -> list[Parameter]:
+        for p in params:
+            if p.name in self.cfg and p.name not in TUNABLE:
+                self.event(f"parameter set refused: {read_only_reason(p.name)}")
+        return params
+
+    def _on_set(self, params: list[Parameter]) -> SetParametersResult:
+        changes = {p.name: p.value for p in params}
+        try:
+            unknown = [n for n in changes if n not in self.cfg or n not in TUNABLE]
+            if unknown:
+                raise ConfigError(read_only_reason(unknown[0]), unknown[0])
+            checked = validate_changes({**self.cfg, **self.pending}, changes)
+        except ConfigError as exc:
+            self.event(f"parameter set refused: {exc}")
+            return SetParametersResult(successful=False, reason=str(exc))
+        self.pending.update({n: checked[n] for n in changes})
+        return SetParametersResult(successful=True)
+
+    def take_changes(self, t_ns: int) -> dict[str, Any] | None:
+        """The config with the accepted changes applied from the step stamped ``t_ns`` (each
+        a line on /suite/events), or None when there are none."""
+        if not self.pending:
+            return None
+        for name, value in self.pending.items():
+            self.event(events.parameter_change(t_ns, name, value, self.cfg[name]))
+            self.get_logger().info(f"{name} = {value!r} (was {self.cfg[name]!r}) from the "
+                                   f"step stamped {t_ns} ns")
+        self.cfg.update(self.pending)
+        self.pending = {}
+        return self.cfg
 
 
 # s of DDS teardown to a forced exit: a backstop for a stall (docs/reliability.md #9, #22). Under

@@ -263,8 +263,10 @@ def test_a_vehicles_parameters_are_required_only_for_it(paper_cfg):
 
 def test_true_plant_scales_default_to_one_and_are_checked(paper_cfg):
     """plant.scale.* (REMUS only): 1 where a file leaves them out, absent for the paper's
-    vehicle, a bad factor named; a default is only ever that identity."""
-    assert {spec.default for spec in SCHEMA.values()} == {None, 1.0}
+    vehicle, a bad factor named; a default is only ever that identity (or a /diagnostics
+    threshold, which changes no run)."""
+    assert {spec.default for n, spec in SCHEMA.items()
+            if not n.startswith("diagnostics.")} == {None, 1.0}
     assert not any(n.startswith("plant.scale.") for n in paper_cfg)
     remus = {**paper_cfg, "plant.model": "remus100", "remus.coefficients": "",
              "current.speed": 0.0, "current.direction": 0.0, "current.vertical": 0.0,

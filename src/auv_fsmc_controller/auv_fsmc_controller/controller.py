@@ -37,6 +37,11 @@ class DynamicsController:
         self.state, out = self.module.step(self.p, self.state, float(t), state, ref)
         return out
 
+    def retune(self, cfg: Mapping[str, object]) -> None:
+        """New parameters of the same law from a validated config; the state carries on
+        (a gain changed mid-run acts from the next update)."""
+        self.p = self.module.params_from_config(cfg)
+
     def applied(self, tau_u: float, tau_q: float) -> None:
         """The wrench the actuators achieved for the last update's output [N, N m]."""
         self.state = self._applied(self.p, self.state, float(tau_u), float(tau_q))

@@ -22,14 +22,14 @@ import time
 
 from rclpy.clock import Clock, ClockType
 
-from auv_common import ros_io
+from auv_common import health, ros_io
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_fsmc_controller import inputs
 from auv_fsmc_controller.actuation import allocate, allocation_from_config
 from auv_fsmc_controller.controller import controller_from_config
 
 PARAMS = ("controller", "fuzzy", "nominal", "guidance.gamma", "sim.mode", "sim.dt",
-          "sim.substeps", "plant.model", "remus", "allocation")
+          "sim.substeps", "plant.model", "remus", "allocation", "diagnostics")
 PARTS = (ros_io.TOPIC_STATE, ros_io.TOPIC_LOS, ros_io.TOPIC_REFERENCE, ros_io.TOPIC_FEEDFORWARD)
 ALL_STOP = (0.0, 0.0, 0.0)  # rad, rad, rad/s: the actuated vehicle's zero command
 
@@ -67,6 +67,13 @@ class FsmcControllerNode(SuiteNode):
         self.stale = False
         if cfg["sim.mode"] == "realtime":
             self.create_timer(0.05, self.on_watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.meter = health.StepMeter(time.monotonic())
+        self.saturated = health.PeriodCounter()  # steps with a saturation bit
+        self.shortfall = health.PeakMeter()  # actuated: |asked - achieved| / limit
+        self.last_out = None  # the law's last ControlOutput
+        self.tau_max = (cfg["controller.tau_u_max"], cfg["controller.tau_q_max"])
+        self.tunable(cfg)
+        self.start_diagnostics(cfg)
         self.get_logger().info(f"law {self.controller.law}")
 
     def publish_zero(self, t_ns: int) -> None:
@@ -102,6 +109,11 @@ class FsmcControllerNode(SuiteNode):
                         "kept")
 
     def compute(self, t_ns: int, parts: dict[str, object]) -> None:
+        changed = self.take_changes(t_ns)
+        if changed is not None:  # gains set at runtime act from this step
+            self.controller.retune(changed)
+            self.tau_max = (changed["controller.tau_u_max"], changed["controller.tau_q_max"])
+        self.meter.step(time.monotonic())
         msg = parts[ros_io.TOPIC_STATE]
         full = ros_io.state6_from_msg(msg) if self.actuated else ros_io.state_from_msg(msg)
         state = ros_io.vertical_part(full) if self.actuated else full
@@ -124,14 +136,40 @@ class FsmcControllerNode(SuiteNode):
         if self.actuated and ros_io.all_finite((c.tau_u, c.tau_q)):
             a = allocate(self.alloc, full, act, c.tau_u, c.tau_q, self.dt)
             sat_u, sat_q, command = sat_u or a.sat_u, sat_q or a.sat_q, a.cmd
+            self.shortfall.add(max(abs(c.tau_u - a.tau_u) / self.tau_max[0],
+                                   abs(c.tau_q - a.tau_q) / self.tau_max[1]))
             self.controller.applied(a.tau_u, a.tau_q)  # what the observers integrate
         if not ros_io.all_finite((c.tau_u, c.tau_q, *command)):
             self.reject(f"non-finite wrench computed at t_ns={t_ns}: zero wrench")
             self.publish_zero(t_ns)
             return
         self.publish_answer(t_ns, c.tau_u, c.tau_q, command)
+        self.last_out = c
+        if sat_u or sat_q:
+            self.saturated.add()
         self.pub_gains.publish(ros_io.fill_gains(self.gains_out, t_ns, c.kappa_u, c.kappa_q,
                                                  sat_u, sat_q))
+
+    def diagnose(self, report: health.Health, now: float) -> None:
+        steps, rate = self.meter.take(now)
+        report.add(law=self.controller.law, steps=self.meter.steps.total, step_rate=rate)
+        if self.meter.last_step is not None and not self.finished:
+            report.measure("idle_s", self.meter.idle(now), self.limits["stall"],
+                           "no control step for {v:.1f} s")
+        if steps:
+            report.measure("saturated_fraction", self.saturated.take() / steps,
+                           self.limits["saturation"], "wrench saturated in {v:.0%} of steps")
+        if self.actuated:
+            report.measure("allocation_shortfall", self.shortfall.take(),
+                           self.limits["shortfall"],
+                           "actuators short of the wrench by {v:.0%} of the limit")
+        c = self.last_out
+        if c is not None:  # kappa fields: the law's gain, or robust's observed d_hat / m_bar
+            what = "d_hat/m" if self.controller.law == "robust" else "kappa"
+            report.add(**{f"{what}_u": c.kappa_u, f"{what}_q": c.kappa_q,
+                          "tau_u_N": c.tau_u, "tau_q_Nm": c.tau_q})
+        if self.stale:
+            report.check(health.ERROR, f"no state for {self.state_timeout} s: zero wrench")
 
     def on_watchdog(self) -> None:
         """Realtime: while no state comes, command a zero wrench at 20 Hz (warn once)."""

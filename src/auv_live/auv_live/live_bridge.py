@@ -36,7 +36,7 @@ from auv_live.bridge import (
 from auv_live.params import SCHEMA_WITH_LIVE
 from auv_live.readers import PolledReaders, on_wall_time, take
 
-PARAMS = ("live",)
+PARAMS = ("live", "diagnostics")
 APPLY_PERIOD = 0.05  # s wall, longest between applying client (un)subscriptions to DDS
 
 
@@ -62,6 +62,7 @@ class LiveBridge(SuiteNode):
         period = min(APPLY_PERIOD, 0.5e-9 * self.cap.period_ns or APPLY_PERIOD)
         self.create_timer(period, self.tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.url = f"ws://{cfg['live.host']}:{self.server.port}"
+        self.start_diagnostics(cfg)
         self.get_logger().info(f"live view: {self.url} ({len(topics)} topics; in Foxglove: "
                                "Open connection > Foxglove WebSocket)")
 

@@ -24,7 +24,7 @@ from auv_live.readers import PolledReaders, by_stamp, on_wall_time, take_all
 from auv_live.scene import path_from_run, sampler_from_config
 
 PARAMS = ("scene", "path", "guidance.s0", "guidance.U_d", "guidance.delta_z",
-          "scenario.duration", "plant.model")
+          "scenario.duration", "plant.model", "diagnostics")
 POLL_PERIOD = 0.05  # s wall between batches (the readers keep 1000 messages each)
 
 
@@ -54,6 +54,7 @@ class SceneNode(SuiteNode):
                                                 ros_io.TOPIC_VIRTUAL_TARGET, ros_io.QOS_RECORD)
         self.state_in: Subscription | None = None
         self.create_timer(POLL_PERIOD, self.poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.start_diagnostics(cfg)
         self.get_logger().info(f"path: {len(samples)} poses; scene at "
                                f"{cfg['scene.rate']:g} Hz sim time")
 

@@ -192,6 +192,16 @@ class LosGuidance:
     def s(self, value: float) -> None:
         self.state = self.state._replace(s=float(value))
 
+    def follow(self, path: Path, s: float) -> None:
+        """A new path (a mission), the virtual target at ``s`` on it; the filters carry on."""
+        self.path = path
+        self._path = path.params()  # type: ignore[attr-defined]
+        self.s = s
+
+    def retune(self, cfg: Mapping[str, object]) -> None:
+        """New gains from a validated config; path, virtual target and filters carry on."""
+        self.g = guidance_params_from_config(cfg)
+
     def update(self, t: float, state: Sequence[float]) -> GuidanceOutput:
         """Guidance outputs at time t [s] for state (x, z, theta, u, w, q)."""
         self.state, out = guidance_step(self.g, self._path, self.state, float(t), state)

@@ -2,20 +2,29 @@
 
 On every /auv/state it advances the virtual target and publishes /guidance/los
 (nu_LOS, s_dot, nu_e - nu_LOS), /guidance/reference (u_d, q_d), /guidance/feedforward
-(u_d_dot, q_d_dot, alpha_dot), /guidance/frenet_error and /guidance/virtual_target,
-all stamped with the state's stamp. A repeated stamp re-sends the cached output; a
-non-finite state or output holds the last good output; an older stamp is dropped.
+(u_d_dot, q_d_dot, alpha_dot), /guidance/frenet_error, /guidance/virtual_target and
+/guidance/progress, all stamped with the state's stamp. A repeated stamp re-sends the cached
+output; a non-finite state or output holds the last good output; an older stamp is dropped.
+
+A nav_msgs/Path on /mission/path replaces the path from the next state on (docs/missions.md):
+its waypoints joined by arcs of path.waypoints.radius, the virtual target restarted at the
+point nearest the vehicle; one that cannot be joined is rejected on /suite/events and the
+path kept. Gains set at runtime (docs/parameters.md) act from the next state on.
 """
 
 from __future__ import annotations
 
-from auv_common import ros_io
-from auv_common.paths import nearest_s, path_end
+import time
+
+from auv_common import health, ros_io
+from auv_common.config import SCHEMA, ConfigError
+from auv_common.paths import WaypointPath, nearest_s, path_end
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_los_guidance.guidance import guidance_from_config
 
 PARAMS = ("path", "guidance", "controller.law",  # controller.law: command_filter auto
-          "plant.model")  # remus100: /auv/state is a 6-DOF state
+          "plant.model",  # remus100: /auv/state is a 6-DOF state
+          "diagnostics")
 
 
 class LosGuidanceNode(SuiteNode):
@@ -25,21 +34,70 @@ class LosGuidanceNode(SuiteNode):
         self.guidance = guidance_from_config(cfg)
         self.six_dof = cfg["plant.model"] != "paper"
         self.U_d = cfg["guidance.U_d"]
+        self.radius = cfg["path.waypoints.radius"]  # m: a mission's arcs
         self.s_end = path_end(self.guidance.path)  # mission end (inf: none); sim_node stops
+        self.last_waypoint = len(getattr(self.guidance.path, "x", ())) - 1
+        self.mission_no = 0  # 0: the params file's path; 1, 2, ...: /mission/path
+        self.mission: WaypointPath | None = None  # received, taken at the next state
         self.pubs = {topic: self.create_publisher(ros_io.SUITE_TOPICS[topic], topic,
                                                   ros_io.QOS_PUBLISH)
                      for topic in (ros_io.TOPIC_LOS, ros_io.TOPIC_REFERENCE,
                                    ros_io.TOPIC_FEEDFORWARD, ros_io.TOPIC_FRENET_ERROR,
-                                   ros_io.TOPIC_VIRTUAL_TARGET)}
+                                   ros_io.TOPIC_VIRTUAL_TARGET, ros_io.TOPIC_PROGRESS)}
         self.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, self.on_state,
                                  ros_io.QOS_RELIABLE)
+        self.create_subscription(ros_io.PathMsg, ros_io.TOPIC_MISSION, self.on_mission,
+                                 ros_io.qos_for(ros_io.TOPIC_MISSION, "subscribe"))
         self.out = ros_io.new_guidance_msgs()  # filled in place each step
         self.last_t_ns: int | None = None
         self.last_good = None  # last finite GuidanceOutput
+        self.meter = health.StepMeter(time.monotonic())
+        self.tunable(cfg)
+        self.start_diagnostics(cfg)
 
     def publish(self, t_ns: int, g) -> None:
+        self.pubs[ros_io.TOPIC_PROGRESS].publish(
+            ros_io.progress_msg(t_ns, g.s, self.s_end, self.last_waypoint))
         for topic, msg in ros_io.fill_guidance(self.out, t_ns, g).items():
             self.pubs[topic].publish(msg)
+
+    def on_mission(self, msg: ros_io.PathMsg) -> None:
+        """A mission: checked now, followed from the next state on (one not taken yet is
+        replaced)."""
+        try:
+            xs, zs = ros_io.mission_from_msg(msg)
+            SCHEMA["path.waypoints.z"].check(zs)  # depths, as a params file's waypoints
+            path = WaypointPath(xs, zs, self.radius)
+        except (ValueError, ConfigError) as exc:  # ConfigError: the waypoint, the radius
+            self.reject(f"mission rejected ({len(msg.poses)} poses): {exc}; the current "
+                        "path is kept")
+            return
+        self.mission = path
+
+    def take_mission(self, t_ns: int, state: tuple[float, ...]) -> None:
+        """Follow the received mission from the step stamped t_ns."""
+        path, self.mission = self.mission, None
+        s = nearest_s(path, state[0], state[1], 0.0, path.length)
+        self.guidance.follow(path, s)
+        self.s_end, self.last_waypoint = path.length, len(path.x) - 1
+        self.mission_no += 1
+        self.event(f"mission {self.mission_no} from t_ns={t_ns}: {len(path.x)} waypoints, "
+                   f"{path.length:.3f} m; virtual target at s = {s:.3f} (nearest the vehicle)")
+        self.get_logger().info(f"mission {self.mission_no}: {len(path.x)} waypoints from "
+                               f"t = {t_ns * 1e-9:.2f} s, virtual target at s = {s:.3f}")
+
+    def diagnose(self, report: health.Health, now: float) -> None:
+        steps, rate = self.meter.take(now)
+        report.add(steps=self.meter.steps.total, step_rate=rate, mission=self.mission_no,
+                   s_end=self.s_end)
+        if self.meter.last_step is not None:
+            report.measure("idle_s", self.meter.idle(now), self.limits["stall"],
+                           "no state for {v:.1f} s")
+        g = self.last_good
+        if g is not None:
+            report.add(s=g.s, x_e=g.x_e, z_e=g.z_e, nu_e=g.nu_e)
+            if g.s >= self.s_end:
+                report.add(mission_complete="true")
 
     def resume(self, t_ns: int, state: tuple[float, ...]) -> None:
         """Joining a run under way (a restart): put the virtual target nearest the vehicle."""
@@ -58,10 +116,17 @@ class LosGuidanceNode(SuiteNode):
                 self.reject(f"state stamp {t_ns} ns older than {self.last_t_ns} ns: dropped")
             return
         state = ros_io.vertical_from_msg(msg, self.six_dof)
+        self.meter.step(time.monotonic())
+        changed = self.take_changes(t_ns)
+        if changed is not None:  # gains set at runtime act from this step
+            self.guidance.retune(changed)
+            self.U_d = changed["guidance.U_d"]
         g = None
         if ros_io.all_finite(state):
             if self.last_t_ns is None and t_ns > 0:
                 self.resume(t_ns, state)
+            if self.mission is not None:
+                self.take_mission(t_ns, state)
             g = self.guidance.update(t_ns * 1e-9, state)
             if not ros_io.all_finite(g):
                 self.reject(f"non-finite guidance output at t_ns={t_ns}: holding last output")

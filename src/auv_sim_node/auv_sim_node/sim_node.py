@@ -7,23 +7,26 @@ goes to /auv/state_true and the actuators' to /auv/actuators; the sim applies /c
 lockstep: publish state k, wait for the wrench (actuator command) stamped k, integrate to k+1.
 realtime: a wall timer advances the plant at ``sim.real_time_factor`` holding the last wrench.
 The run ends at ``scenario.duration`` (status "done") or on an envelope breach. A mission
-(a path with an end: waypoints) ends when /guidance/virtual_target reaches the end of the
-path: in lockstep the sim advances from step k only once it has both the wrench and the
-virtual target stamped k, so the last step does not depend on DDS timing (status "done:
-mission complete at waypoint N ...").
+(a path with an end: waypoints, from the params file or /mission/path) ends when
+/guidance/progress says the virtual target reached its end: in lockstep the sim advances from
+step k only once it has both the wrench and the progress stamped k (where the path is a
+mission, or a guidance publishes progress), so the last step does not depend on DDS timing
+(status "done: mission complete at waypoint N ...").
 """
 
 from __future__ import annotations
 
 import math
+import os
 import time
 
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from std_msgs.msg import String
 
-from auv_common import events, ros_io
+from auv_common import events, health, ros_io
 from auv_common.exits import Exit
+from auv_common.fastdds import discovery_environment
 from auv_common.paths import path_end, path_from_config
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_sim_node.pacing import WallPacer
@@ -31,11 +34,12 @@ from auv_sim_node.plant import plant_from_config
 from auv_sim_node.remus_sim import remus_plant_from_config
 
 PARAMS = ("scenario", "sim", "plant", "disturbance", "initial", "path", "remus", "current",
-          "noise", "controller.tau_u_max", "controller.tau_q_max")
+          "noise", "controller.tau_u_max", "controller.tau_q_max", "diagnostics")
 PLANTS = {"paper": plant_from_config, "remus100": remus_plant_from_config}  # by plant.model
 MATCH_SETTLE = 0.5  # s wall between "subscribers matched" and the first state
 FIRST_RESEND = 0.1  # s wall: the first state is re-sent this often until it is answered
 STATUS_ACK_WAIT = 0.3  # s wall at most, for the acknowledgement of the last messages on exit
+WAIT_REPORT = 3.0  # s wall waiting for subscribers before the sim says how many it has
 
 
 class SimNode(SuiteNode):
@@ -51,6 +55,7 @@ class SimNode(SuiteNode):
         self.last_waypoint = len(getattr(path, "x", ())) - 1
         self.pending: tuple[float, ...] | None = None  # lockstep mission: command k, held
         self.target_s: float | None = None  # s of the virtual target stamped k
+        self.target_end: tuple[float, int] = (self.s_end, self.last_waypoint)  # of target_s
         self.mode = cfg["sim.mode"]
         self.dt_ns = int(round(cfg["sim.dt"] * 1e9))
         self.n_steps = int(round(cfg["scenario.duration"] / cfg["sim.dt"]))
@@ -85,9 +90,8 @@ class SimNode(SuiteNode):
             self.command_name, self.commands_name = "wrench", "wrenches"
         self.other_seen = False  # a message on the command topic of the other kind of vehicle
         self.mismatch_said = False
-        if self.mission:
-            self.create_subscription(ros_io.PointStamped, ros_io.TOPIC_VIRTUAL_TARGET,
-                                     self.on_target, ros_io.QOS_RELIABLE)
+        self.sub_progress = self.create_subscription(
+            ros_io.Vector3Stamped, ros_io.TOPIC_PROGRESS, self.on_progress, ros_io.QOS_RELIABLE)
         self.started = False
         self.started_wall = 0.0  # time.monotonic() of the first state
         self.matched_at: float | None = None
@@ -105,6 +109,12 @@ class SimNode(SuiteNode):
         else:
             self.pacer = WallPacer(cfg["sim.dt"], cfg["sim.real_time_factor"])
             self.create_timer(self.pacer.period, self.on_tick, clock=steady)
+        self.meter = health.StepMeter(time.monotonic())
+        self.waits = health.PeriodCounter()  # wrench waits warned about
+        self.longest_wait = health.PeakMeter()  # s wall, a step's wait for its answer
+        self.wait_since_start = time.monotonic()
+        self.discovery_said = False
+        self.start_diagnostics(cfg)
         self.status(ros_io.STATUS_RUNNING)
         self.get_logger().info(
             f"{self.mode}: {self.n_steps} steps of {cfg['sim.dt']} s; "
@@ -115,8 +125,17 @@ class SimNode(SuiteNode):
         """True once /auv/state has its subscribers and discovery had time to settle."""
         if not self.started:
             if self.matched_at is None:
-                if self.pub_state.get_subscription_count() >= self.wait_subscribers:
+                have = self.pub_state.get_subscription_count()
+                if have >= self.wait_subscribers:
                     self.matched_at = time.monotonic()
+                elif (not self.discovery_said
+                      and time.monotonic() - self.wait_since_start > WAIT_REPORT):
+                    self.discovery_said = True
+                    text = (f"after {WAIT_REPORT:.0f} s {ros_io.TOPIC_STATE} has {have} of "
+                            f"{self.wait_subscribers} subscribers (sim.wait_subscribers); "
+                            f"discovery depends on {discovery_environment(os.environ)}")
+                    self.get_logger().warning(text)
+                    self.event(text)
             elif time.monotonic() - self.matched_at >= MATCH_SETTLE:
                 self.started = True  # discovery is asymmetric: the readers have matched us too
                 self.started_wall = time.monotonic()
@@ -170,6 +189,7 @@ class SimNode(SuiteNode):
                 self.get_logger().info(
                     f"first step answered after {time.monotonic() - self.step_since:.2f} s and "
                     f"{self.resends} re-sends of its state (the loop was still matching)")
+        self.meter.step(time.monotonic())
         if self.actuated:
             self.plant.step(command)
         else:
@@ -196,20 +216,31 @@ class SimNode(SuiteNode):
         """The virtual target reached the end of the mission: end the run (exit 0)."""
         x, z = self.plant.vertical()[:2]
         t, wall = self.t_ns() * 1e-9, time.monotonic() - self.started_wall
-        text = (f"mission complete at waypoint {self.last_waypoint} at t = {t:.2f} s "
-                f"(s = {s:.3f} of {self.s_end:.3f}; vehicle at x = {x:.2f} m, z = {z:.2f} m)")
+        s_end, last = self.target_end
+        text = (f"mission complete at waypoint {last} at t = {t:.2f} s "
+                f"(s = {s:.3f} of {s_end:.3f}; vehicle at x = {x:.2f} m, z = {z:.2f} m)")
         self.get_logger().info(f"{text}, {wall:.2f} s wall; {self.rejected} "
                                f"{self.commands_name} rejected")
         self.status(f"{ros_io.STATUS_DONE}: {text}")
         self.finish(Exit.OK)
 
+    def waits_for_progress(self) -> bool:
+        """Lockstep: whether step k waits for /guidance/progress stamped k (a mission, or a
+        guidance that publishes it: a mission may come on /mission/path)."""
+        return self.mission or self.sub_progress.get_publisher_count() > 0
+
     def try_advance(self) -> None:
-        """Lockstep mission: step once the wrench and the virtual target of step k are in."""
-        if self.pending is None or self.target_s is None:
+        """Lockstep: step once the wrench and (waits_for_progress) the progress of step k
+        are in."""
+        if self.pending is None:
             return
+        if self.target_s is None:
+            if self.waits_for_progress():
+                return
+            self.target_s = -math.inf
         tau, s = self.pending, self.target_s
         self.pending = self.target_s = None
-        if s >= self.s_end:
+        if s >= self.target_end[0]:
             self.complete(s)
             return
         self.advance(tau)
@@ -225,8 +256,10 @@ class SimNode(SuiteNode):
         """
         if not self.context.ok():
             return
+        self.publish_diagnostics()  # the run's last word on /diagnostics
         deadline = time.monotonic() + STATUS_ACK_WAIT
-        for pub in (self.pub_status, self.pub_state, self.pub_clock, self.pub_events):
+        for pub in (self.pub_status, self.pub_state, self.pub_clock, self.pub_events,
+                    self.pub_diagnostics):
             left = deadline - time.monotonic()
             if left <= 0.0 or not pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))):
                 break
@@ -267,6 +300,7 @@ class SimNode(SuiteNode):
                     f"{waited:.1f} s (wall); re-publishing the state and waiting")
                 self.event(f"wrench timeout at t_ns={self.t_ns()}")
                 self.warned = True
+                self.waits.add()
                 self.say_mismatch()
         # Until the loop has answered once, a writer or reader that matched after the first
         # state lost it (discovery is asymmetric, and slow on a loaded machine): re-send it
@@ -313,6 +347,7 @@ class SimNode(SuiteNode):
             return
         if t_ns != self.t_ns() or not self.started:
             return  # an answer to an older state (e.g. a re-published one): ignore
+        self.longest_wait.add(time.monotonic() - self.step_since)
         if self.warned:
             waited = time.monotonic() - self.step_since
             self.get_logger().info(f"{self.command_name} received again after {waited:.2f} s; "
@@ -320,25 +355,40 @@ class SimNode(SuiteNode):
             # the sim's own account of the stall: a recorder's receipt times can be late
             self.pub_events.publish(String(data=events.wrench_wait(self.t_ns(), waited)))
             self.warned = False
-        if self.mission:
-            self.pending = command
-            self.try_advance()
-            return
-        self.advance(command)
-        if not self.finished:
-            self.publish_state()
+        self.pending = command
+        self.try_advance()
 
-    def on_target(self, msg: ros_io.PointStamped) -> None:
+    def on_progress(self, msg: ros_io.Vector3Stamped) -> None:
         if self.finished:
             return
-        s = ros_io.target_s_from_msg(msg)
+        s, s_end, last = ros_io.progress_from_msg(msg)
         if self.mode == "realtime":
-            if s >= self.s_end and self.target_s is None:
-                self.target_s = s  # on_tick ends the run
+            if s >= s_end and self.target_s is None:
+                self.target_s, self.target_end = s, (s_end, last)  # on_tick ends the run
             return
         if ros_io.stamp_ns(msg.header.stamp) == self.t_ns() and self.started:
-            self.target_s = s
+            self.target_s, self.target_end = s, (s_end, last)
             self.try_advance()
+
+    def diagnose(self, report: health.Health, now: float) -> None:
+        steps, rate = self.meter.take(now)
+        report.add(mode=self.mode, step=self.plant.k, of=self.n_steps,
+                   t=self.t_ns() * 1e-9, step_rate=rate, wrench_waits=self.waits.total)
+        if not self.started:
+            have = self.pub_state.get_subscription_count()
+            late = have < self.wait_subscribers and now - self.wait_since_start > WAIT_REPORT
+            report.check(health.WARN if late else health.OK,
+                         f"waiting for state subscribers: {have} of {self.wait_subscribers}")
+            return
+        waiting = now - self.step_since if self.mode == "lockstep" and not self.finished else 0.0
+        report.measure("longest_wait_s", max(self.longest_wait.take(), waiting),
+                       self.limits["wrench_wait"], "waited {v:.2f} s for the controller")
+        x, z, theta = self.plant.vertical()[:3]
+        report.add(depth=z, pitch=theta, depth_margin=self.max_depth - z,
+                   pitch_margin=self.max_pitch - abs(theta))
+        used = max(z / self.max_depth, abs(theta) / self.max_pitch)
+        report.measure("envelope_used", used, self.limits["envelope"],
+                       "{v:.0%} of the envelope (sim.max_depth, sim.max_pitch) used")
 
     def on_tick(self) -> None:
         """Realtime: take the steps the wall clock says are due (a late tick catches up)."""
