@@ -54,6 +54,14 @@ for law in smc fsmc robust; do
       --record "$OUT/$law" --log-dir "$OUT/log/$law" "--$AUV_RUN_MODE" "${ARGS[@]}" \
       >"$OUT/$law.log" 2>&1 &
   CHILD=$!
+  said=""
+  while kill -0 "$CHILD" 2>/dev/null; do  # the sim's line when discovery seems not to happen
+    if [ -z "$said" ] && grep -q "discovery depends on" "$OUT/$law.log" 2>/dev/null; then
+      said=1
+      echo "study: $law: $(grep -m1 -o 'after [0-9]* s /auv/state has.*' "$OUT/$law.log")" >&2
+    fi
+    sleep 0.2
+  done
   rc=0; wait "$CHILD" || rc=$?
   CHILD=""
   awk -v l="$law" -v r="$rc" -v a="$start" -v b="$EPOCHREALTIME" \

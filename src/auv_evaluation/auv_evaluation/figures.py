@@ -100,8 +100,10 @@ def _finish(fig: Figure, axes: Sequence[Axes], title: str, path: Path) -> Path:
 
 def _time_figure(ordered: list[tuple[str, Trajectory, dict]], rows: Sequence[Row],
                  title: str, path: Path, t_zoom: float | None,
-                 shade: Sequence[str | None] = ()) -> Path:
-    """Stacked time series, one row per quantity, optional zoom column for t >= t_zoom."""
+                 shade: Sequence[str | None] = (),
+                 marks: Sequence[tuple[float, str]] = ()) -> Path:
+    """Stacked time series, one row per quantity, optional zoom column for t >= t_zoom;
+    ``marks`` (t [s], text): a dashed line each (parameters set at runtime)."""
     t_end = max(float(tr["t"][-1]) for _, tr, _ in ordered)
     t_start = min(float(tr["t"][0]) for _, tr, _ in ordered)
     zoom = t_zoom is not None and t_start < t_zoom < t_end
@@ -123,6 +125,13 @@ def _time_figure(ordered: list[tuple[str, Trajectory, dict]], rows: Sequence[Row
                         ax.broken_barh(spans, (0.0, 1.0), transform=ax.get_xaxis_transform(),
                                        facecolor=style["color"], alpha=0.25, edgecolor="none",
                                        label=f"{label.upper()} saturated", zorder=1)
+        for t_mark, text in marks:
+            for j, ax in enumerate(axes[i]):
+                ax.axvline(t_mark, color="0.35", linestyle="--", linewidth=0.8, zorder=0)
+                if i == 0 and j == 0:
+                    ax.annotate(text, (t_mark, 1.0), xycoords=ax.get_xaxis_transform(),
+                                xytext=(2, -2), textcoords="offset points", fontsize=7,
+                                va="top", color="0.25")
         axes[i, 0].set_ylabel(ylabel)
         axes[i, 0].set_xlim(t_start, t_end)
         if zoom:
@@ -198,13 +207,17 @@ def run_jobs(jobs: Sequence[Callable[[], object]], workers: int) -> None:
 
 
 def make_figures(runs: Mapping[str, Mapping[str, np.ndarray]], out_dir: Path, U_d: float,
-                 *, t_zoom: float | None = 60.0, workers: int | None = None) -> list[Path]:
+                 *, t_zoom: float | None = 60.0, workers: int | None = None,
+                 marks: Mapping[str, Sequence[tuple[float, str]]] | None = None
+                 ) -> list[Path]:
     """Write Figs 5-10 for the runs (label -> trajectory) into out_dir; return the PNG paths.
 
     Figures whose columns (:data:`NEEDS`) some run lacks are not drawn.
 
     ``t_zoom``: start of the right-hand zoom column of the time plots (None: no zoom).
     ``workers``: processes rendering the figures (default: up to 2, one per core).
+    ``marks``: label -> (t [s], text) of each parameter set at runtime, drawn on every
+    time plot.
     """
     workers = min(2, os.cpu_count() or 1) if workers is None else workers
     if not runs:
@@ -212,6 +225,8 @@ def make_figures(runs: Mapping[str, Mapping[str, np.ndarray]], out_dir: Path, U_
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     ordered = _ordered(runs)
+    marked = sorted({(t, f"{label.upper()}: {text}" if len(runs) > 1 else text)
+                     for label, ms in (marks or {}).items() for t, text in ms})
     f5, f6, f7, f8, f9, f10, f11 = (out_dir / name for name in FILES)
     jobs: list[Callable[[], Path]] = [  # one per figure, independent
         lambda: _path_figure(ordered, f5),
@@ -219,32 +234,34 @@ def make_figures(runs: Mapping[str, Mapping[str, np.ndarray]], out_dir: Path, U_
             ("$s_e$ [m]", lambda tr: np.hypot(tr["x_e"], tr["z_e"])),
             ("$\\nu_e$ [rad]", _col("nu_e")),
             ("$U_e = U - U_d$ [m/s]", lambda tr: np.asarray(tr["U"], dtype=float) - U_d),
-        ], "Fig 6 — Path-following errors", f6, t_zoom),
+        ], "Fig 6 — Path-following errors", f6, t_zoom, marks=marked),
         lambda: _time_figure(ordered, [
             ("surge $u$ [m/s]", _col("u")),
             ("heave $w$ [m/s]", _col("w")),
             ("pitch rate $q$ [rad/s]", _col("q")),
-        ], "Fig 7 — Linear and angular speeds", f7, t_zoom),
+        ], "Fig 7 — Linear and angular speeds", f7, t_zoom, marks=marked),
         lambda: _time_figure(ordered, [
             ("$\\alpha$ [rad]", _col("alpha")),
             ("$\\dot\\alpha$ [rad/s]", _col("alpha_dot")),
-        ], "Fig 8 — Angle of attack and its derivative", f8, t_zoom),
+        ], "Fig 8 — Angle of attack and its derivative", f8, t_zoom,
+            marks=marked),
         lambda: _time_figure(ordered, [
             ("$\\tau_u$ [N]", _col("tau_u")),
             ("$\\tau_q$ [N m]", _col("tau_q")),
         ], "Fig 9 — Control inputs (shaded: saturation active)", f9, t_zoom,
-            shade=("sat_u", "sat_q")),
+            shade=("sat_u", "sat_q"), marks=marked),
         lambda: _time_figure(ordered, [
             ("$\\kappa_u$ [m/s$^2$]", _col("kappa_u")),
             ("$\\kappa_q$ [rad/s$^2$]", _col("kappa_q")),
         ], "Switching gains $\\kappa_u$, $\\kappa_q$ (fixed for SMC, fuzzy-tuned for FSMC)",
-            f10, None),
+            f10, None, marks=marked),
         lambda: _time_figure(ordered, [
             ("$\\tau_q$ asked [N m]", _col("tau_q")),
             ("stern plane $\\delta_s$ [deg]", lambda tr: np.degrees(tr["delta_s"])),
             ("rudder $\\delta_r$ [deg]", lambda tr: np.degrees(tr["delta_r"])),
             ("propeller $n$ [rad/s]", _col("n")),
-        ], "Actuators: fins and propeller beside the law's pitch moment", f11, t_zoom),
+        ], "Actuators: fins and propeller beside the law's pitch moment", f11, t_zoom,
+            marks=marked),
     ]
     paths = [f5, f6, f7, f8, f9, f10, f11]
     # a run without the suite's guidance / controller topics (another stack's bag) has no
