@@ -184,7 +184,7 @@ def test_messages_with_another_layout_fall_back_to_rosbags(good_bag: Path, tmp_p
         for i, (conn, rx, raw) in enumerate(reader.messages()):
             if conn.topic == "/auv/state" and i % 7 == 0:
                 msg = reader.deserialize(raw, conn.msgtype)
-                msg.header.frame_id = "a_much_longer_world_frame_name"
+                msg.header.frame_id = "a_much_longer_world_frame_name_ned"
                 raw = store.serialize_cdr(msg, conn.msgtype)
             writer.write(conns[conn.topic], rx, raw)
     fast, ref = read_bag(out), _rosbags_contents(out)

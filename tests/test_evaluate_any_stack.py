@@ -2,7 +2,9 @@
 topic names, wall-clock stamps, wrench at its own rate, no /clock. The bag is written here
 with rosbags from a PD depth loop on its own tiny plant (not the suite's nodes or cores);
 its metrics are checked against an independent computation (scipy root finding on the
-analytic nearest-point condition of eq. (30))."""
+analytic nearest-point condition of eq. (30)). The bag is written both ways, as a REP-103
+stack records it (frames odom -> base_link, ENU / FLU) and in NED / FRD (odom_ned ->
+base_link_frd), and both must give the same metrics: auv-evaluate converts on read."""
 
 from __future__ import annotations
 
@@ -12,9 +14,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from scipy.optimize import brentq
+from scipy.spatial.transform import Rotation
 
 from auv_common.config import default_config_path
 from auv_evaluation.evaluate import main as evaluate_main
@@ -23,6 +27,9 @@ T0_NS = 1_700_000_000_123_000_000  # wall-clock stamps, as a real stack would wr
 STATE_TOPIC, WRENCH_TOPIC = "/other/odom", "/other/cmd_wrench"
 Z0, A, SC, W = 10.0, 0.25, 75.0, 15.0  # eq. (30), the paper's path (paper config)
 T_SS, U_D = 60.0, 2.0  # the paper config's scenario.t_ss and guidance.U_d
+P_ENU_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # its own inverse
+D_FLU_FRD = np.diag([1.0, -1.0, -1.0])  # its own inverse
+FRAMES = {"enu": ("odom", "base_link"), "ned": ("odom_ned", "base_link_frd")}
 
 
 def z_path(s):
@@ -55,7 +62,19 @@ def pd_depth_run(duration: float = 100.0):
     return np.array(states), np.array(wrenches)
 
 
-def write_bag(path: Path, states: np.ndarray, wrenches: np.ndarray) -> None:
+def ned_to_enu(position, quat_xyzw, linear, angular):
+    """A pose (world) and twist (body) of NED / FRD as a REP-103 stack has them, ENU / FLU,
+    by the rotation matrices (world ENU = P NED, body FLU = D FRD): R_enu_flu = P R D."""
+    P, D = P_ENU_NED, D_FLU_FRD
+    q = Rotation.from_matrix(P @ Rotation.from_quat(quat_xyzw).as_matrix() @ D).as_quat()
+    return (P @ np.asarray(position), q, D @ np.asarray(linear), D @ np.asarray(angular))
+
+
+def write_bag(path: Path, states: np.ndarray, wrenches: np.ndarray, frames: str = "enu",
+              ids: tuple[str, str] | None = None) -> None:
+    """The run as its stack records it: ``frames`` "enu" (REP-103, converted here by
+    :func:`ned_to_enu`) or "ned"; ``ids`` (world, body) frame ids instead of FRAMES'."""
+    world_id, body_id = ids or FRAMES[frames]
     store = get_typestore(Stores.ROS2_JAZZY)
     T = store.types
     Time, Header = T["builtin_interfaces/msg/Time"], T["std_msgs/msg/Header"]
@@ -73,24 +92,31 @@ def write_bag(path: Path, states: np.ndarray, wrenches: np.ndarray) -> None:
     for t_ms, kind, r in sorted(events, key=lambda e: (e[0], e[1])):
         if kind == 0:
             _, x, z, th, u, w, q = r
+            pos, quat = (x, 0.0, z), (0.0, math.sin(th / 2), 0.0, math.cos(th / 2))
+            lin, ang = (u, 0.0, w), (0.0, q, 0.0)
+            if frames == "enu":
+                pos, quat, lin, ang = ned_to_enu(pos, quat, lin, ang)
             msg = T["nav_msgs/msg/Odometry"](
-                header=header(t_ms, "odom"), child_frame_id="base_link",
+                header=header(t_ms, world_id), child_frame_id=body_id,
                 pose=T["geometry_msgs/msg/PoseWithCovariance"](
                     pose=T["geometry_msgs/msg/Pose"](
-                        position=T["geometry_msgs/msg/Point"](x=x, y=0.0, z=z),
-                        orientation=Q(x=0.0, y=math.sin(th / 2), z=0.0, w=math.cos(th / 2))),
+                        position=T["geometry_msgs/msg/Point"](*map(float, pos)),
+                        orientation=Q(*map(float, quat))),
                     covariance=np.zeros(36)),
                 twist=T["geometry_msgs/msg/TwistWithCovariance"](
-                    twist=T["geometry_msgs/msg/Twist"](linear=V3(x=u, y=0.0, z=w),
-                                                       angular=V3(x=0.0, y=q, z=0.0)),
+                    twist=T["geometry_msgs/msg/Twist"](linear=V3(*map(float, lin)),
+                                                       angular=V3(*map(float, ang))),
                     covariance=np.zeros(36)))
             conn, typ = c_odom, "nav_msgs/msg/Odometry"
         else:
             _, tau_u, tau_q = r
+            force, torque = np.array([tau_u, 0.0, 0.0]), np.array([0.0, tau_q, 0.0])
+            if frames == "enu":
+                force, torque = D_FLU_FRD @ force, D_FLU_FRD @ torque
             msg = T["geometry_msgs/msg/WrenchStamped"](
-                header=header(t_ms, "base_link"),
-                wrench=T["geometry_msgs/msg/Wrench"](force=V3(x=tau_u, y=0.0, z=0.0),
-                                                     torque=V3(x=0.0, y=tau_q, z=0.0)))
+                header=header(t_ms, body_id),
+                wrench=T["geometry_msgs/msg/Wrench"](force=V3(*map(float, force)),
+                                                     torque=V3(*map(float, torque))))
             conn, typ = c_wr, "geometry_msgs/msg/WrenchStamped"
         writer.write(conn, T0_NS + t_ms * 1_000_000 + 500_000,
                      store.serialize_cdr(msg, typ))
@@ -126,14 +152,21 @@ def independent_metrics(states: np.ndarray, wrenches: np.ndarray) -> dict[str, f
 
 
 @pytest.fixture(scope="module")
-def foreign(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("foreign")
-    states, wrenches = pd_depth_run()
-    write_bag(tmp / "pd_depth", states, wrenches)
+def pd_run():
+    return pd_depth_run()
+
+
+@pytest.fixture(scope="module", params=["enu", "ned"])
+def foreign(request, pd_run, tmp_path_factory):
+    """The PD run's bag in ENU / FLU (REP-103 frame ids) and in NED / FRD."""
+    tmp = tmp_path_factory.mktemp(f"foreign_{request.param}")
+    states, wrenches = pd_run
+    write_bag(tmp / "pd_depth", states, wrenches, request.param)
     return tmp / "pd_depth", states, wrenches
 
 
 def test_foreign_bag_metrics_match_an_independent_computation(foreign, tmp_path, capsys):
+    """In either convention: the same metrics as the formulas give from the NED run."""
     bag, states, wrenches = foreign
     rc = evaluate_main([str(bag), "--out", str(tmp_path), "--config",
                         str(default_config_path()), "--state-topic", STATE_TOPIC,
@@ -171,3 +204,45 @@ def test_state_and_wrench_bag_without_config_asks_for_it(foreign, tmp_path, caps
                         STATE_TOPIC, "--wrench-topic", WRENCH_TOPIC])
     err = capsys.readouterr().err
     assert rc == 2 and "missing or empty" in err and "--config FILE" in err
+
+
+def test_a_rep103_bag_really_holds_enu(pd_run, tmp_path):
+    """What the conversion has to undo: the ENU bag's raw positions are not the NED run's
+    (the vehicle runs north along ENU y, its depth is z < 0), so reading it as NED, as
+    before, scores it wrong."""
+    states, wrenches = pd_run
+    write_bag(tmp_path / "enu", states, wrenches, "enu")
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with AnyReader([tmp_path / "enu"], default_typestore=store) as reader:
+        conn = next(c for c in reader.connections if c.topic == STATE_TOPIC)
+        first = reader.deserialize(next(reader.messages(connections=[conn]))[2], conn.msgtype)
+    p = first.pose.pose.position
+    assert (p.x, p.y, p.z) == pytest.approx((0.0, states[0, 1], -states[0, 2]))
+    assert first.twist.twist.linear.z == pytest.approx(-states[0, 5])
+    m = _evaluate(tmp_path / "enu", tmp_path / "as_ned", "--frames", "ned")  # the old reading
+    assert m["max_depth"] < 0.0 and m["s_e_max_ss"] > 5.0
+
+
+def _evaluate(bag: Path, out: Path, *extra: str) -> dict:
+    rc = evaluate_main([str(bag), "--out", str(out), "--config", str(default_config_path()),
+                        "--state-topic", STATE_TOPIC, "--wrench-topic", WRENCH_TOPIC,
+                        "--no-figures", *extra])
+    assert rc == 0
+    return json.loads((out / "metrics.json").read_text())[0]
+
+
+def test_a_frame_it_cannot_place_stops_it_and_names_the_option(pd_run, tmp_path, capsys):
+    """A body frame id that names no convention: exit 2, one line naming the frame id, the
+    bag's own topic and --frames; stated with --frames enu, the bag scores as the formulas."""
+    states, wrenches = pd_run
+    bag = tmp_path / "vehicle_frame"
+    write_bag(bag, states, wrenches, "enu", ids=("odom", "auv_body"))
+    rc = evaluate_main([str(bag), "--out", str(tmp_path / "out"), "--config",
+                        str(default_config_path()), "--state-topic", STATE_TOPIC,
+                        "--wrench-topic", WRENCH_TOPIC, "--no-figures"])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1, err
+    assert "'auv_body'" in err and f"topic {STATE_TOPIC}" in err and "--frames ned|enu" in err
+    m = _evaluate(bag, tmp_path / "stated", "--frames", "enu")
+    assert m["s_e_max_ss"] == pytest.approx(independent_metrics(states, wrenches)["s_e_max_ss"],
+                                            rel=1e-6)

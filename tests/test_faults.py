@@ -103,13 +103,13 @@ def on_clock(msg):
     # the real state's own stamp: a later one would make guidance drop the real state as
     # older, and the lockstep loop wait for it for ever (docs/reliability.md #28)
     m = ros_io.state_msg(t_ns, [1.0, 10.0, 0.1, 2.0, 0.0, 0.0])
-    m.header.frame_id = 'injected'
+    m.header.frame_id = 'injected_ned'  # a convention auv-evaluate can place
     bad = float('nan') if sent[0] % 2 else float('inf')
     fields = [m.pose.pose.position, m.twist.twist.linear, m.twist.twist.angular]
     setattr(fields[sent[0] % 3], ('x', 'z', 'y')[sent[0] % 3], bad)
     pub_s.publish(m)
     w = ros_io.wrench_msg(t_ns, float('nan'), 1.0)
-    w.header.frame_id = 'injected'
+    w.header.frame_id = 'injected_frd'
     pub_w.publish(w)
     sent[0] += 1
 node.create_subscription(ros_io.Clock, ros_io.TOPIC_CLOCK, on_clock, ros_io.QOS_RELIABLE)
@@ -155,13 +155,13 @@ def test_nan_messages_never_reach_the_actuators(runner, tmp_path):
     assert "injected" in inj.stdout() and int(inj.stdout().split()[-1]) >= 5, inj.stdout()
     decoded = read_mcap(bag)
     wrenches = decoded["/cmd/wrench"]
-    injected = [m for _t, m in wrenches if m.header.frame_id == "injected"]
-    mine = [m for _t, m in wrenches if m.header.frame_id != "injected"]
+    injected = [m for _t, m in wrenches if m.header.frame_id == "injected_frd"]
+    mine = [m for _t, m in wrenches if m.header.frame_id != "injected_frd"]
     assert len(injected) >= 5, "the injected wrenches were not recorded"
     assert not any(math.isfinite(m.wrench.force.x) for m in injected)
     assert mine and all(math.isfinite(m.wrench.force.x) and math.isfinite(m.wrench.torque.y)
                         for m in mine), "the controller published a non-finite wrench"
-    states = [m for _t, m in decoded["/auv/state"] if m.header.frame_id != "injected"]
+    states = [m for _t, m in decoded["/auv/state"] if m.header.frame_id != "injected_ned"]
     assert len(states) >= 1200 and all(math.isfinite(v) for m in states for v in odom_state(m)), \
         "the sim integrated a non-finite wrench"
     contents = read_bag(bag)

@@ -4,6 +4,14 @@ Topic names and field mapping are those of ``auv_common.ros_io`` (duplicated her
 as plain strings so this module needs only rosbags, not the ROS message packages).
 Rows are joined on header stamps: one row per state stamp that has guidance and
 wrench messages too.
+
+Frames: the state (nav_msgs/Odometry) and wrench (geometry_msgs/WrenchStamped) topics, what
+another stack records too, are read in the convention their frame ids name
+(``auv_common.frames``: ``*_ned`` / ``*_frd`` NED / FRD, the REP-103/105 names ENU / FLU)
+and converted to NED / FRD on read, on the fast path and the rosbags one alike; a frame id
+that names none stops the read (BagError naming it, its topic and ``--frames``) unless the
+caller states the convention (``frames``). The guidance and controller topics exist only in
+the suite's own frames (``auv_common.ros_io``) and are read as they are.
 """
 
 from __future__ import annotations
@@ -16,6 +24,7 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
+from auv_common import frames as fr
 from auv_common.events import parse_wrench_wait
 from auv_common.numerics import euler_zyx
 
@@ -89,6 +98,11 @@ EXTRACT = {
     TOPIC_ACTUATOR_CMD: (("delta_r_cmd", "delta_s_cmd", "n_cmd"), lambda m: _joints(m, False)),
 }
 ACTUATED = (TOPIC_STATE_TRUE, TOPIC_ACTUATORS, TOPIC_ACTUATOR_CMD)  # columns only where present
+# topics whose values depend on the frames' convention -> the frame ids their header holds
+ODOMETRY_IDS, WRENCH_IDS = ("header.frame_id", "child_frame_id"), ("header.frame_id",)
+CONVERTED = {TOPIC_STATE: ODOMETRY_IDS, TOPIC_STATE_TRUE: ODOMETRY_IDS, TOPIC_WRENCH: WRENCH_IDS}
+FRAMES_OPTION = "--frames ned|enu"  # what auv-evaluate and auv-replay take
+AS_SUITE = (fr.NED, fr.NED)  # (world, body) of the suite's own frames: nothing to convert
 
 
 # Fast path: EXTRACT's float64 fields read straight from the CDR bytes of all messages of a
@@ -109,6 +123,31 @@ _FAST = {
 }
 
 
+def _ned_state_row(v: list[float], world: fr.Convention, body: fr.Convention
+                   ) -> tuple[float, ...]:
+    """_state_row of the 13 doubles (position, orientation, linear, angular) of an Odometry
+    in another convention, converted as frames.odometry_to_ned converts the message."""
+    p = fr.position_to_ned(v[0:3], world)
+    o = fr.quaternion_to_ned_frd(v[3:7], world, body)
+    lin, ang = fr.body_vector_to_frd(v[7:10], body), fr.body_vector_to_frd(v[10:13], body)
+    return (p[0], p[2], 2.0 * math.atan2(o[1], o[3]), lin[0], lin[2], ang[1])
+
+
+def _frd_wrench_row(v: list[float], _world: fr.Convention, body: fr.Convention
+                    ) -> tuple[float, ...]:
+    """(tau_u, tau_q) of the 6 doubles (force, torque) of a wrench in another convention."""
+    return (fr.body_vector_to_frd(v[0:3], body)[0], fr.body_vector_to_frd(v[3:6], body)[1])
+
+
+# The fast path of a topic whose frame ids name another convention: every double the
+# conversion needs (Odometry: pose 0-6, twist 43-48; wrench: force, torque), and the row.
+_FAST_CONVERTED = {
+    TOPIC_STATE: ((*range(7), *range(43, 49)), _ned_state_row),
+    TOPIC_WRENCH: (tuple(range(6)), _frd_wrench_row),
+}
+Plan = Callable[[str, tuple[str, ...]], tuple[fr.Convention, fr.Convention]]
+
+
 def _doubles_offset(raw: bytes, n_strings: int) -> int | None:
     """Byte offset of the first float64 after the header strings, or None if not CDR_LE."""
     if len(raw) < 12 or raw[0] != 0 or raw[1] != 1:
@@ -122,13 +161,19 @@ def _doubles_offset(raw: bytes, n_strings: int) -> int | None:
     return pos + (-(pos - 4)) % 8  # CDR aligns from the end of the encapsulation header
 
 
-def decode_block(topic: str, raws: list[bytes]) -> tuple[np.ndarray, np.ndarray] | None:
-    """(stamps ns, values n x k) of same-layout CDR messages, or None when they differ."""
+def decode_block(topic: str, raws: list[bytes], plan: Plan | None = None
+                 ) -> tuple[np.ndarray, np.ndarray] | None:
+    """(stamps ns, values n x k) of same-layout CDR messages, or None when they differ.
+
+    The messages of a block share their frame ids (the bytes are compared), so ``plan``
+    (topic, frame ids) -> (world, body) conventions is asked once per block, for the topics
+    in CONVERTED; without it the frames are taken as the suite's."""
     n_strings, wanted = _FAST[topic]
     first = raws[0]
     pos = _doubles_offset(first, n_strings)
     size = len(first)
-    if pos is None or pos + 8 * (max(wanted) + 1) > size or any(len(r) != size for r in raws):
+    need = max(wanted) if topic not in _FAST_CONVERTED else max(_FAST_CONVERTED[topic][0])
+    if pos is None or pos + 8 * (need + 1) > size or any(len(r) != size for r in raws):
         return None
     a = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), size)
     if not ((a[:, :4] == a[0, :4]).all() and (a[:, 12:pos] == a[0, 12:pos]).all()):
@@ -136,6 +181,18 @@ def decode_block(topic: str, raws: list[bytes]) -> tuple[np.ndarray, np.ndarray]
     sec = a[:, 4:8].copy().view("<i4")[:, 0].astype(np.int64)
     nanosec = a[:, 8:12].copy().view("<u4")[:, 0]
     stamps = sec * 1_000_000_000 + nanosec
+    conventions = AS_SUITE
+    if plan is not None and topic in CONVERTED:
+        ids = fr.cdr_header_frame_ids(first, n_strings)
+        if ids is None:
+            return None
+        conventions = plan(topic, ids)
+    if conventions != AS_SUITE:
+        indices, row = _FAST_CONVERTED[topic]
+        raw_cols = np.stack([a[:, pos + 8 * i:pos + 8 * i + 8].copy().view("<f8")[:, 0]
+                             for i in indices], axis=1)
+        rows = [row(v, *conventions) for v in raw_cols.tolist()]
+        return stamps, np.array(rows, dtype=float).reshape(len(rows), -1)
     cols = np.stack([a[:, pos + 8 * i:pos + 8 * i + 8].copy().view("<f8")[:, 0]
                      for i in wanted], axis=1)
     if topic == TOPIC_STATE:  # pitch-only quaternion -> theta, as _state_row computes it
@@ -148,10 +205,18 @@ DECODED = (*EXTRACT, TOPIC_STATUS, TOPIC_EVENTS)  # topics whose messages are de
 
 
 class BagContents:
-    """Everything the evaluation uses from one bag."""
+    """Everything the evaluation uses from one bag.
 
-    def __init__(self, path: Path) -> None:
+    ``frames``: the convention of every state and wrench frame (``auv_common.frames``), in
+    place of the one their names give; ``sources``: suite topic -> the bag's own name of it
+    (for errors)."""
+
+    def __init__(self, path: Path, frames: fr.Convention | None = None,
+                 sources: Mapping[str, str] | None = None) -> None:
         self.path = path
+        self.frames = frames
+        self.sources = dict(sources or {})
+        self._plans: dict[tuple[str, tuple[str, ...]], tuple[fr.Convention, fr.Convention]] = {}
         self.rows: dict[str, dict[int, tuple[float, ...]]] = {t: {} for t in EXTRACT}
         self.counts: dict[str, int] = {}
         self.status: list[str] = []
@@ -172,10 +237,42 @@ class BagContents:
     def count(self, topic: str) -> None:
         self.counts[topic] = self.counts.get(topic, 0) + 1
 
+    def plan(self, topic: str, ids: tuple[str, ...]) -> tuple[fr.Convention, fr.Convention]:
+        """(world, body) convention of a message of ``topic`` (one in CONVERTED) whose header
+        holds the frame ids ``ids``; worked out once per topic and frame ids. Raises
+        BagError naming the frame id, the topic and the option for one it cannot place."""
+        key = (topic, ids)
+        found = self._plans.get(key)
+        if found is None:
+            named = dict(zip(CONVERTED[topic], ids))
+            try:
+                world = (fr.frame_convention(ids[0], self.frames) if len(ids) > 1
+                         else fr.NED)  # a wrench: its body frame only
+                found = (world, fr.frame_convention(ids[-1], self.frames))
+            except fr.FrameError as exc:
+                field = next(k for k, v in named.items() if v == exc.frame_id)
+                raise BagError(f"{self.path}: topic {self.sources.get(topic, topic)}: {field}: "
+                               f"{exc}; {FRAMES_OPTION} states the convention of its frames"
+                               ) from None
+            self._plans[key] = found
+        return found
+
+    def to_ned(self, topic: str, msg) -> None:
+        """Convert a decoded state or wrench message to NED / FRD in place (its frame ids)."""
+        ids = ((msg.header.frame_id, msg.child_frame_id) if CONVERTED[topic] == ODOMETRY_IDS
+               else (msg.header.frame_id,))
+        world, body = self.plan(topic, ids)
+        if (world, body) == AS_SUITE:
+            return
+        if CONVERTED[topic] == ODOMETRY_IDS:
+            fr.odometry_to_ned(msg, world, body)
+        else:
+            fr.wrench_to_frd(msg, body)
+
     def decode_buffered(self, deserialize: Callable[[str, bytes], object]) -> None:
         """Decode the buffered messages: per topic in one block, else one by one."""
         for topic, (receipts, raws) in self._raw.items():
-            block = decode_block(topic, raws)
+            block = decode_block(topic, raws, self.plan)
             if block is None:
                 for rx, raw in zip(receipts, raws):
                     self.add(topic, rx, deserialize(topic, raw))
@@ -195,6 +292,8 @@ class BagContents:
         elif topic == TOPIC_EVENTS:
             self.events.append(msg.data)
         elif topic in EXTRACT:
+            if topic in CONVERTED:
+                self.to_ned(topic, msg)
             stamp = _stamp(msg)
             if topic == TOPIC_STATE:
                 self.state_receipts.append((receive_ns, stamp))
@@ -245,13 +344,16 @@ def _read_sequential(path: Path, out: BagContents, rename: Mapping[str, str]) ->
                     out.add(topic, rec.log_time, typestore.deserialize_cdr(rec.data, msgtype))
                     kept += 1
             tail = "complete"
+        except BagError:
+            raise  # a frame it cannot place: not a damaged tail
         except Exception as exc:  # noqa: BLE001 - a truncated tail raises EndOfFile & co.
             tail = f"damaged tail dropped ({_reason(exc)})"
     out.recovered = f"read {kept} messages record by record from {files[0].name}; {tail}"
 
 
 def read_bag(path: str | Path, recover: bool = False, require: bool = True,
-             rename: Mapping[str, str] | None = None) -> BagContents:
+             rename: Mapping[str, str] | None = None,
+             frames: fr.Convention | None = None) -> BagContents:
     """Decode the suite topics of a bag; raise BagError with a one-line reason.
 
     ``path``: a rosbag2 folder, or a single .mcap file (what Foxglove and the mcap tools
@@ -260,14 +362,18 @@ def read_bag(path: str | Path, recover: bool = False, require: bool = True,
     ``require=False`` accepts a bag without the topics a trajectory needs. ``rename``
     maps a bag's own topic names to the suite's (e.g. another stack's odometry topic
     to /auv/state); topics the evaluation does not use are counted, not decoded.
+    ``frames`` ("ned" or "enu") states the convention of the state and wrench frames in
+    place of the one their frame ids name (the module's docstring).
     """
     rename = dict(rename or {})
+    if frames is not None and frames not in fr.CONVENTIONS:
+        raise BagError(f"frames {frames!r}: allowed {', '.join(fr.CONVENTIONS)}")
     path = Path(path)
     if not path.exists():
         raise BagError(f"{path}: no such bag")
     if path.is_file() and path.suffix != ".mcap":
         raise BagError(f"{path}: not a bag (a rosbag2 folder or an .mcap file)")
-    out = BagContents(path)
+    out = BagContents(path, frames, {suite: own for own, suite in rename.items()})
     try:
         if recover or (path.is_dir() and not (path / "metadata.yaml").exists()):
             _read_sequential(path, out, rename)

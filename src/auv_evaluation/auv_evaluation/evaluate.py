@@ -1,6 +1,7 @@
 """auv-evaluate: metrics, the paper's figures and an SMC vs FSMC report from bags.
 
 usage: auv-evaluate BAG [BAG ...] --out DIR [--config FILE] [--state-topic T] [--wrench-topic T]
+                    [--frames ned|enu]
 Each bag gives <label>_metrics.json (label = the law recorded in the bag's metadata,
 else the folder name); all bags together give metrics.json, the overlaid figures
 and report.md. A bag that cannot be evaluated ends the tool with exit code 2 and a
@@ -11,6 +12,13 @@ optional) is evaluated against the path of --config: errors at the nearest path 
 tracked along the path; metrics that need the suite's guidance or controller topics are
 listed under ``absent`` with the reason. On the suite's own bags, --config adds the
 nearest-point errors beside the virtual-target ones (``nearest``).
+
+Frames: state and wrench are read in the convention their frame ids name (``*_ned`` /
+``*_frd``: NED / FRD, the suite's own; REP-103/105 names such as ``odom``, ``map``,
+``base_link``: ENU / FLU, converted to NED / FRD on read; auv_common.frames). A frame id
+that names neither, the empty one included, ends the tool with exit code 2 naming it, its
+topic and ``--frames ned|enu``, which states the convention of every state and wrench frame
+of the bags in place of the names.
 """
 
 from __future__ import annotations
@@ -76,14 +84,16 @@ def true_path_errors(traj: Mapping[str, np.ndarray], path: Any) -> dict[str, np.
 
 def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None,
                  recover: bool = False, cfg: Mapping[str, Any] | None = None,
-                 rename: Mapping[str, str] | None = None) -> tuple[str, dict[str, Any], dict]:
+                 rename: Mapping[str, str] | None = None, frames: str | None = None
+                 ) -> tuple[str, dict[str, Any], dict]:
     """(label, metrics + run facts, trajectory) of one bag; raises BagError.
 
     ``cfg`` (a validated flat config) gives the path for bags without the suite's
-    guidance topics and adds the nearest-point errors to the suite's own bags.
+    guidance topics and adds the nearest-point errors to the suite's own bags. ``frames``
+    ("ned" / "enu") states the convention of the state and wrench frames (read_bag).
     """
     info = bag_run_info(path)
-    contents = read_bag(path, recover, require=False, rename=rename)
+    contents = read_bag(path, recover, require=False, rename=rename, frames=frames)
     label = info.get("controller.law", path.stem if path.is_file() else path.name)
     t_ss = _setting(info, cfg, "scenario.t_ss", 60.0) if t_ss is None else t_ss
     U_d = _setting(info, cfg, "guidance.U_d", 2.0) if U_d is None else U_d
@@ -174,6 +184,10 @@ def main(argv: list[str] | None = None) -> int:
                     help="nav_msgs/Odometry topic of the vehicle state")
     ap.add_argument("--wrench-topic", default=TOPIC_WRENCH,
                     help="geometry_msgs/WrenchStamped topic (force.x = tau_u, torque.y = tau_q)")
+    ap.add_argument("--frames", choices=("ned", "enu"), default=None,
+                    help="the convention of the state and wrench frames (ned: NED world, FRD "
+                         "body; enu: ENU / FLU, REP-103), in place of the one their frame "
+                         "ids name; needed for frame ids that name none")
     args = ap.parse_args(argv)
     rename = {args.state_topic: TOPIC_STATE, args.wrench_topic: TOPIC_WRENCH}
     cfg = None
@@ -189,7 +203,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         for path in args.bags:
             label, metrics, traj = evaluate_bag(path, args.t_ss, recover=args.recover, cfg=cfg,
-                                                rename=rename)
+                                                rename=rename, frames=args.frames)
             while label in runs:
                 label += "'"
             metrics["law"] = label
