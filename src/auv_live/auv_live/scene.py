@@ -3,6 +3,12 @@
 The reference path is sampled densely once per run; the vehicle, its virtual target and
 the LOS aim point are computed from a state and the virtual target of the same stamp, at
 a fixed rate in sim time (one sample per ``1 / rate`` s of stamps, not per control step).
+
+Frames: the live view takes the suite's own topics only (/auv/state of the sim and
+/guidance/virtual_target of its guidance, world_ned -> base_link_frd), so it reads them as
+NED / FRD without looking at frame ids. Another stack's states never reach it directly: a
+bag of one is played by auv-replay, which converts ENU / FLU (REP-103) to NED / FRD on read
+(auv_common.frames).
 """
 
 from __future__ import annotations
