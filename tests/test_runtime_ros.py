@@ -304,3 +304,65 @@ def test_run_study_passes_on_the_sims_line_when_discovery_cannot_happen(runner, 
         assert "ROS_AUTOMATIC_DISCOVERY_RANGE=OFF (no automatic discovery" in err, err
     finally:
         runner.stop([study])
+
+
+# Publishes the states of argv[1] (JSON: [[t_ns, world frame, body frame, [x, z, theta, u,
+# w, q] in NED / FRD], ...]) in order, each written in the convention its frame ids name,
+# until the controller answers its stamp; prints the wrenches (t_ns, tau_u, tau_q).
+FRAME_DRIVER = r"""
+import json, sys, time
+import rclpy
+from auv_common import frames, ros_io
+from auv_common.ros_runtime import close_node
+rclpy.init()
+node = rclpy.create_node('frame_driver')
+pub = node.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE, ros_io.QOS_PUBLISH)
+got = {}
+node.create_subscription(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, lambda m: got.setdefault(
+    ros_io.stamp_ns(m.header.stamp), (m.wrench.force.x, m.wrench.torque.y)), ros_io.QOS_RELIABLE)
+for t_ns, world, body, state in json.loads(sys.argv[1]):
+    m = ros_io.state_msg(t_ns, state)
+    m.header.frame_id, m.child_frame_id = world, body
+    conv = [frames.convention_of(f) for f in (world, body)]
+    if None not in conv:  # the conversion is its own inverse: NED / FRD -> this convention
+        frames.odometry_to_ned(m, *conv)
+    end = time.monotonic() + 60.0
+    while time.monotonic() < end and t_ns not in got:
+        pub.publish(m)  # again every 0.2 s until answered: no assumption on matching
+        until = time.monotonic() + 0.2
+        while time.monotonic() < until and t_ns not in got:
+            rclpy.spin_once(node, timeout_sec=0.02)
+print('WRENCHES ' + json.dumps(sorted(got.items())), flush=True)
+close_node(node)
+"""
+
+
+def _drive(runner, states: list) -> tuple[dict[int, tuple[float, float]], str, str]:
+    gui = runner.node("los_guidance_node")
+    ctl = runner.node("fsmc_controller_node")
+    drv = runner.start("frame_driver", [PYTHON, "-c", FRAME_DRIVER, json.dumps(states)])
+    try:
+        assert runner.wait(drv, 180) and drv.rc == 0, runner.logs()
+    finally:
+        runner.stop([gui, ctl, drv])
+    out = drv.stdout().split("WRENCHES ", 1)[1].splitlines()[0]
+    return {t: tuple(w) for t, w in json.loads(out)}, gui.stderr(), ctl.stderr()
+
+
+def test_the_nodes_fly_a_rep103_state_as_its_ned_twin_and_reject_an_unplaced_frame(runner):
+    """The same states sent once in the suite's frames (world_ned, base_link_frd) and once in
+    REP-103's (odom ENU, base_link FLU) get the same wrenches (to 1e-12): the nodes convert
+    what they receive. A state in a frame no convention names is rejected on /suite/events
+    naming the frame id, and gets a zero wrench (never flown)."""
+    s0, s1 = [2.0, 11.0, 0.02, 1.5, 0.05, 0.01], [2.015, 11.001, 0.021, 1.51, 0.049, 0.012]
+    ned = [[0, "world_ned", "base_link_frd", s0], [10_000_000, "world_ned", "base_link_frd", s1]]
+    rep103 = [[0, "odom", "base_link", s0], [10_000_000, "odom", "base_link", s1],
+              [20_000_000, "auv_world", "base_link", s1]]
+    a, _, _ = _drive(runner, ned)
+    b, gui_log, ctl_log = _drive(runner, rep103)
+    for t in (0, 10_000_000):
+        np.testing.assert_allclose(b[t], a[t], rtol=1e-12, atol=1e-9)
+    assert abs(a[10_000_000][1]) > 1.0  # a wrench, not the zero one
+    assert b[20_000_000] == (0.0, 0.0)
+    assert "frame id 'auv_world' names no known convention" in gui_log, gui_log
+    assert "state rejected, zero wrench" in ctl_log, ctl_log

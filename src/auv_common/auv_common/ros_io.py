@@ -40,6 +40,7 @@ import this module. Field mapping (also in the README interface table):
 
 from __future__ import annotations
 
+import functools
 import math
 import struct
 from typing import Sequence
@@ -70,6 +71,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
+from auv_common import frames
 from auv_common.numerics import euler_zyx, quaternion_zyx
 
 FRAME_WORLD = "world_ned"
@@ -559,4 +561,31 @@ def mission_msg(t_ns: int, xs: Sequence[float], zs: Sequence[float]) -> PathMsg:
         pose.pose.position.x, pose.pose.position.z = float(x), float(z)
         pose.pose.orientation.w = 1.0
         m.poses.append(pose)
+    return m
+
+
+@functools.lru_cache(maxsize=64)
+def _conventions(*frame_ids: str) -> tuple[frames.Convention, ...]:
+    return tuple(frames.frame_convention(f) for f in frame_ids)  # FrameError: not cached
+
+
+def state_in_suite_frames(m: Odometry) -> Odometry:
+    """``m`` with its pose in NED and its twist in FRD: the suite's own frames as they are,
+    REP-103's ENU / FLU (``odom``, ``base_link``, ...) converted in place (auv_common.frames).
+    FrameError (a ValueError) naming the frame id that names neither."""
+    if m.header.frame_id == FRAME_WORLD and m.child_frame_id == FRAME_BODY:
+        return m
+    world, body = _conventions(m.header.frame_id, m.child_frame_id)
+    if world != frames.NED or body != frames.NED:
+        frames.odometry_to_ned(m, world, body)
+    return m
+
+
+def wrench_in_suite_frame(m: WrenchStamped) -> WrenchStamped:
+    """``m`` in FRD: FLU converted in place; FrameError for a frame id that names neither."""
+    if m.header.frame_id == FRAME_BODY:
+        return m
+    (body,) = _conventions(m.header.frame_id)
+    if body != frames.NED:
+        frames.wrench_to_frd(m, body)
     return m

@@ -17,6 +17,7 @@ or the allocation could not deliver. Where a wrench would be zero, the command i
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 
@@ -115,6 +116,15 @@ class FsmcControllerNode(SuiteNode):
             self.tau_max = (changed["controller.tau_u_max"], changed["controller.tau_q_max"])
         self.meter.step(time.monotonic())
         msg = parts[ros_io.TOPIC_STATE]
+        if msg.header.frame_id != ros_io.FRAME_WORLD or msg.child_frame_id != ros_io.FRAME_BODY:
+            msg = copy.deepcopy(msg)  # converted; the one kept for duplicates stays as received
+            try:
+                ros_io.state_in_suite_frames(msg)
+            except ValueError as exc:
+                self.reject(f"{ros_io.TOPIC_STATE} at t_ns={t_ns}: {exc}: state rejected, "
+                            "zero wrench")
+                self.publish_zero(t_ns)
+                return
         full = ros_io.state6_from_msg(msg) if self.actuated else ros_io.state_from_msg(msg)
         state = ros_io.vertical_part(full) if self.actuated else full
         ref = ros_io.ControllerReference(parts[ros_io.TOPIC_LOS], parts[ros_io.TOPIC_REFERENCE],

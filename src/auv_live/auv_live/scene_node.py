@@ -76,6 +76,10 @@ class SceneNode(SuiteNode):
                 continue
             if kind == 0:  # batches[0]: /auv/state
                 msg = deserialize_message(data, ros_io.Odometry)
+                try:
+                    ros_io.state_in_suite_frames(msg)
+                except ValueError:
+                    continue  # the guidance and controller reject it and say so
                 scene = self.sampler.add_state(t_ns, ros_io.vertical_from_msg(msg, self.six_dof))
             else:
                 p = deserialize_message(data, ros_io.PointStamped).point

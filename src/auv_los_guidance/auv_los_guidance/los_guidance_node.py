@@ -115,6 +115,14 @@ class LosGuidanceNode(SuiteNode):
             else:
                 self.reject(f"state stamp {t_ns} ns older than {self.last_t_ns} ns: dropped")
             return
+        try:
+            ros_io.state_in_suite_frames(msg)  # REP-103 frames converted; others not flown
+        except ValueError as exc:
+            self.reject(f"{ros_io.TOPIC_STATE} at t_ns={t_ns}: {exc}: state rejected, "
+                        "holding last output")
+            if self.last_good is not None:
+                self.publish(t_ns, self.last_good)
+            return
         state = ros_io.vertical_from_msg(msg, self.six_dof)
         self.meter.step(time.monotonic())
         changed = self.take_changes(t_ns)

@@ -314,7 +314,12 @@ class SimNode(SuiteNode):
         if self.actuated:  # the law's ask, published beside the actuator command
             self.other_seen = True
             return
-        tau = ros_io.wrench_from_msg(msg)
+        try:
+            tau = ros_io.wrench_from_msg(ros_io.wrench_in_suite_frame(msg))
+        except ValueError as exc:  # a frame it cannot place: never applied
+            self.reject(f"{ros_io.TOPIC_WRENCH} at t_ns={ros_io.stamp_ns(msg.header.stamp)}: "
+                        f"{exc}: held at zero")
+            tau = (0.0, 0.0)
         if not ros_io.all_finite(tau):
             self.reject(f"non-finite wrench at t_ns={ros_io.stamp_ns(msg.header.stamp)}: "
                         "held at zero")
