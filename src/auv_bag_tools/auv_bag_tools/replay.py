@@ -98,7 +98,8 @@ class ReplayNode(SuiteNode):
         self.reader = AnyReader([bag], default_typestore=store)
         self.reader.open()
         known = {c.topic for c in self.reader.connections}
-        wanted = topics or sorted(known & set(ros_io.SUITE_TOPICS))
+        replayed = set(ros_io.SUITE_TOPICS) - set(ros_io.NOT_REPLAYED)
+        wanted = topics or sorted(known & replayed)
         unknown = [t for t in wanted if t not in known or t not in ros_io.SUITE_TOPICS]
         if unknown:
             self.reader.close()

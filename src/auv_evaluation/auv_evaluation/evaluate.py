@@ -33,6 +33,7 @@ import numpy as np
 import yaml
 
 from auv_common.config import ConfigError, load_params_file
+from auv_common.events import parse_parameter_change
 from auv_common.paths import frenet_errors, path_from_config, path_point
 from auv_evaluation.against_path import side_by_side, state_wrench_evaluation
 from auv_evaluation.bag import (
@@ -145,9 +146,21 @@ def evaluate_bag(path: Path, t_ss: float | None = None, U_d: float | None = None
     metrics["gaps"] = stamp_gaps(traj["t"], dt)
     metrics["final_status"] = contents.status[-1] if contents.status else "unknown"
     metrics["events"] = len(contents.events)
+    metrics["parameter_changes"] = parameter_changes(contents.events)
     metrics["stalls"] = stalls(contents)
     metrics["recovered"] = contents.recovered
     return label, metrics, traj
+
+
+def parameter_changes(lines: list[str]) -> list[dict[str, Any]]:
+    """The parameter changes a run's nodes applied (their /suite/events lines), in order:
+    t [s] of the first step that used the new value, node, name, value and old (as written)."""
+    out = []
+    for c in map(parse_parameter_change, lines):
+        if c is not None:
+            out.append({"t": c.t_ns * 1e-9, "node": c.node, "name": c.name, "value": c.value,
+                        "old": c.old})
+    return out
 
 
 def _evaluate_state_wrench(contents, cfg: Mapping[str, Any], t_ss: float, U_d: float,
@@ -221,13 +234,20 @@ def main(argv: list[str] | None = None) -> int:
         from auv_evaluation.report import write_report
 
         U_d = _setting(bag_run_info(args.bags[0]), cfg, "guidance.U_d", 2.0)
-        figures = make_figures(runs, args.out, U_d)
+        marks = {m["law"]: [(c["t"], f"{c['name']} = {c['value']}")
+                            for c in m["parameter_changes"]] for m in all_metrics}
+        figures = make_figures(runs, args.out, U_d, marks=marks)
         notes = [f"{m['law']}: {m['bag']}, {m['samples']} samples to t = {m['t_end']:.2f} s, "
                  f"final status '{m['final_status']}', {m['events']} fault events, "
                  f"{len(m['gaps'])} gaps" + (f" {m['gaps']}" if m["gaps"] else "")
                  + (f", stalls (t, wall s) {m['stalls']}" if m["stalls"] else "")
                  + (f"; recovered: {m['recovered']}" if m["recovered"] else "")
                  + (f"; {m['t_ss_clamped']}" if "t_ss_clamped" in m else "")
+                 + ("; parameters set at runtime (dashed lines in the figures): "
+                    + "; ".join(f"{c['name']} = {c['value']} (was {c['old']}) at t = "
+                                f"{c['t']:.2f} s by {c['node']}"
+                                for c in m["parameter_changes"])
+                    if m["parameter_changes"] else "")
                  + ("; s_e at the nearest path point; absent: "
                     + "; ".join(f"{k} ({v})" for k, v in m["absent"].items())
                     if "absent" in m else "")
