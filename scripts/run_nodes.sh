@@ -91,7 +91,8 @@ if [ -n "$RECORD" ]; then
   # the writers of every other node of the run: nothing of the run's start is lost to discovery
   start auv_bag_tools recorder --out "$RECORD" --wait-for /clock /sim/status /cmd/wrench \
       /controller/gains /guidance/los /guidance/reference /guidance/feedforward \
-      /guidance/frenet_error /guidance/virtual_target /scene/path /scene/markers /scene/errors \
+      /guidance/frenet_error /guidance/virtual_target /guidance/progress /scene/path \
+      /scene/markers /scene/errors \
       "${ROSARGS[@]}"
   REC_PID="${PIDS[-1]}"
   WAIT=3
