@@ -136,8 +136,22 @@ def test_replay_to_recorder_round_trip_keeps_every_message(good_bag: Path, tmp_p
                                   "--wait-subscribers", "1"])
     assert runner.wait(rep, 60) and rep.rc == 0, runner.logs()
     assert runner.wait(rec, 30) and rec.rc == 0, runner.logs()  # ends after the replayed "done"
+    from dds_helpers import read_mcap, stamp_ns
+
     a, b = read_bag(good_bag), read_bag(copy)
-    assert b.counts == a.counts
+    # the copy's recorder adds its own /diagnostics to the replayed ones: every replayed
+    # status is in the copy, the others are that recorder's
+    diagnostics = "/diagnostics"
+    assert a.counts.get(diagnostics, 0) > 0
+    statuses = {}
+    for name, bag_dir in (("a", good_bag), ("b", copy)):
+        statuses[name] = sorted((stamp_ns(m), s.name, s.message)
+                                for _, m in read_mcap(bag_dir)[diagnostics] for s in m.status)
+    extra = list(statuses["b"])
+    for item in statuses["a"]:
+        extra.remove(item)  # ValueError: a replayed status missing from the copy
+    assert extra and {name for _, name, _ in extra} == {"recorder"}, extra
+    assert {**b.counts, diagnostics: 0} == {**a.counts, diagnostics: 0}
     for topic in a.rows:
         assert b.rows[topic] == a.rows[topic], topic
     assert b.status == a.status

@@ -7,7 +7,7 @@ before writing a message once the period has passed (a recorder that fell behind
 a backlog of queued messages, ahead of which its timer cannot run). On /sim/status "done" (or an
 envelope end) the recorder keeps listening for ``--grace`` seconds, then closes the
 bag and exits 0; SIGINT / SIGTERM also close it cleanly. It logs "receiving" once, at the
-first message of any topic.
+first message of the run (any topic but /diagnostics and /parameter_events).
 """
 
 from __future__ import annotations
@@ -30,6 +30,10 @@ from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 # Parameters stored in the bag's metadata custom_data (auv.<name>) for the evaluator.
 RUN_INFO = ("controller.law", "scenario.duration", "scenario.t_ss", "sim.dt", "sim.mode",
             "guidance.U_d", "path.type", "plant.model")
+
+
+# Topics every node (this recorder too) publishes whatever the run does: not "receiving".
+HOUSEKEEPING = (ros_io.TOPIC_DIAGNOSTICS, ros_io.TOPIC_PARAMETER_EVENTS)
 
 
 def ros_type_name(msg_type: type) -> str:
@@ -155,7 +159,7 @@ class RecorderNode(SuiteNode):
         self.bag.write(topic, time.time_ns(), data)
         self.written.add()
         self.last_activity = now
-        if not self.receiving:
+        if not self.receiving and topic not in HOUSEKEEPING:
             self.receiving = True
             self.get_logger().info(f"receiving (first message on {topic})")
         if topic == ros_io.TOPIC_STATUS and self.done_at is None:
