@@ -162,6 +162,8 @@ def main() -> int:
             return 2
         held.append(pool)
     out = args.out or Path(f"/tmp/auv_back_to_back.{os.getpid()}")
+    if (out / "run000").exists():  # the recorder would refuse every bag folder that exists
+        ap.error(f"{out} holds runs of an earlier measurement already")
     out.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ)
     env.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)  # the suite's profile unless a variant says
