@@ -301,7 +301,7 @@ def test_run_study_passes_on_the_sims_line_when_discovery_cannot_happen(runner, 
             runner.logs()
         err = study.stderr()
         assert "subscribers (sim.wait_subscribers)" in err, err
-        assert "ROS_AUTOMATIC_DISCOVERY_RANGE=OFF (no automatic discovery" in err, err
+        assert "ROS_AUTOMATIC_DISCOVERY_RANGE=OFF (no discovery at all" in err, err
     finally:
         runner.stop([study])
 

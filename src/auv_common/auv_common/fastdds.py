@@ -1,7 +1,9 @@
 """Fast DDS specifics: the suite's writer profile, and a workaround for a teardown livelock.
 
-The profile (``fastdds_profile.xml``, docs/reliability.md #15): a 50 ms heartbeat instead of
-Fast DDS's 3 s, so what a starved reader missed is repaired, and acknowledged, within ~50 ms.
+The profile (``fastdds_profile.xml``): a 50 ms writer heartbeat instead of Fast DDS's 3 s, so
+what a starved reader missed is repaired, and acknowledged, within ~50 ms (docs/reliability.md
+#15); participants announce themselves every 0.5 s instead of 3 s, so one that missed a peer's
+reply while it started finds it within 0.5 s (#37).
 
 The livelock (docs/reliability.md #9):
 
@@ -49,7 +51,8 @@ def use_suite_profile(environ: MutableMapping[str, str]) -> str:
     """
     chosen = environ.get(PROFILE_ENV)
     if chosen:
-        return f"{PROFILE_ENV}={chosen} (the user's; the suite's writer heartbeat is not set)"
+        return (f"{PROFILE_ENV}={chosen} (the user's; the suite's writer heartbeat and "
+                "announcement period are not set)")
     environ[PROFILE_ENV] = str(PROFILE)
     return f"{PROFILE_ENV}={PROFILE}"
 
@@ -112,10 +115,14 @@ def discovery_environment(environ: Mapping[str, str]) -> str:
             parts.append(f"ROS_DOMAIN_ID={value or 0} (every node of the run needs the same)")
         elif value is None:
             continue
-        elif name == "ROS_AUTOMATIC_DISCOVERY_RANGE" and value.upper() == "OFF":
-            parts.append(f"{name}=OFF (no automatic discovery: only ROS_STATIC_PEERS meet)")
-        elif name == "ROS_AUTOMATIC_DISCOVERY_RANGE" and value.upper() == "LOCALHOST":
+        elif name == "ROS_AUTOMATIC_DISCOVERY_RANGE" and value == "OFF":
+            parts.append(f"{name}=OFF (no discovery at all: static peers are not used either)")
+        elif name == "ROS_AUTOMATIC_DISCOVERY_RANGE" and value == "LOCALHOST":
             parts.append(f"{name}=LOCALHOST (this host only)")
+        elif name == "ROS_AUTOMATIC_DISCOVERY_RANGE" and value != "SUBNET":
+            parts.append(f"{name}={value} (not a value rcl knows: taken as LOCALHOST)")
+        elif name == "ROS_LOCALHOST_ONLY" and value == "1":
+            parts.append(f"{name}=1 (this host only; ROS_STATIC_PEERS dropped)")
         else:
             parts.append(f"{name}={value}")
     if "ROS_AUTOMATIC_DISCOVERY_RANGE" not in environ:
