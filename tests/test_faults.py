@@ -505,6 +505,52 @@ def test_recorder_ends_when_the_sim_leaves_without_a_final_status(runner, tmp_pa
     assert contents.recovered is None and contents.status == ["running"]
 
 
+LATE_ANSWER = r"""
+import sys, time
+import rclpy
+from auv_common import ros_io
+from auv_common.ros_runtime import close_node
+rclpy.init()
+node = rclpy.create_node('late_loop')
+status = node.create_publisher(ros_io.String, ros_io.TOPIC_STATUS, ros_io.QOS_LATCHED)
+state = node.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE, ros_io.QOS_PUBLISH)
+wrench = node.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, ros_io.QOS_PUBLISH)
+end = time.monotonic() + 60.0
+while time.monotonic() < end and (state.get_subscription_count() < 1
+                                  or wrench.get_subscription_count() < 1):
+    rclpy.spin_once(node, timeout_sec=0.05)
+status.publish(ros_io.String(data=ros_io.STATUS_RUNNING))
+for k in range(5):  # states 0..4; 0..3 answered at once, the last one 1 s after "done"
+    state.publish(ros_io.state_msg(k * 10_000_000, [2.0, 11.0, 0.0, 1.5, 0.0, 0.0]))
+    if k < 4:
+        wrench.publish(ros_io.wrench_msg(k * 10_000_000, 1.0, 0.0))
+status.publish(ros_io.String(data=ros_io.STATUS_DONE))
+time.sleep(float(sys.argv[1]))
+wrench.publish(ros_io.wrench_msg(40_000_000, 1.0, 0.0))
+print('answered', flush=True)
+end = time.monotonic() + 10.0
+while time.monotonic() < end and wrench.get_subscription_count() > 0:
+    rclpy.spin_once(node, timeout_sec=0.05)  # until the recorder has left
+close_node(node)
+"""
+
+
+def test_the_recorder_waits_for_the_answer_to_the_last_state(runner, tmp_path):
+    """On a loaded machine the controller's answer to the last state can come after the
+    recorder's grace (a fresh-clone run lost the last wrench of a 10 s run, 0.54 s after
+    "done"): the recorder waits for it (at most MATCH_WAIT s), so the bag ends with it."""
+    bag = tmp_path / "bag"
+    rec = runner.node("recorder", pre_args=["--out", str(bag), "--grace", "0.25"])
+    loop = runner.start("late_loop", [PYTHON, "-c", LATE_ANSWER, "1.0"])
+    assert runner.wait(rec, 60) and rec.rc == 0, runner.logs()
+    assert runner.wait(loop, 30), runner.logs()
+    assert "answered" in loop.stdout(), runner.logs()
+    decoded = read_mcap(bag)
+    stamps = sorted(m.header.stamp.nanosec for _, m in decoded["/cmd/wrench"])
+    assert stamps == [0, 10_000_000, 20_000_000, 30_000_000, 40_000_000], stamps
+    assert len(decoded["/auv/state"]) == 5
+
+
 def test_sigkill_of_the_recorder_loses_at_most_a_second(runner, tmp_path):
     bag = tmp_path / "bag"
     params = {"scenario.duration": 1000.0}

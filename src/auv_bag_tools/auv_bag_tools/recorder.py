@@ -76,8 +76,9 @@ class BagWriter:
 
 class RecorderNode(SuiteNode):
     """Records until the run's end: ``grace`` s after the final status, once every writer the
-    graph shows on a suite topic has been matched (its transient-local history received), at
-    most ``MATCH_WAIT`` s more. Discovery under load can match a writer after the run ended."""
+    graph shows on a suite topic has been matched (its transient-local history received) and
+    the last state has its controller's answer, at most ``MATCH_WAIT`` s more. Discovery under
+    load can match a writer after the run ended, and answer the last state after the grace."""
 
     MATCH_WAIT = 5.0  # s after the grace at most, waiting for writers still unmatched
 
@@ -109,6 +110,8 @@ class RecorderNode(SuiteNode):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(flush_period, self.on_flush, clock=self.steady)
         self.create_timer(0.05, self.on_tick, clock=self.steady)
+        self.last_state_ns = -1  # stamp of the last /auv/state recorded
+        self.last_answer_ns = -1  # ... of the last /cmd/wrench (the controller's answer)
         self.lost = health.PeriodCounter()  # messages DDS reports lost to this recorder
         self.written = health.PeriodCounter()
         self.start_diagnostics(diagnostics)
@@ -158,6 +161,10 @@ class RecorderNode(SuiteNode):
             self.on_flush()
         self.bag.write(topic, time.time_ns(), data)
         self.written.add()
+        if topic == ros_io.TOPIC_STATE:
+            self.last_state_ns = ros_io.cdr_header_stamp_ns(data)
+        elif topic == ros_io.TOPIC_WRENCH:
+            self.last_answer_ns = max(self.last_answer_ns, ros_io.cdr_header_stamp_ns(data))
         self.last_activity = now
         if not self.receiving and topic not in HOUSEKEEPING:
             self.receiving = True
@@ -185,6 +192,11 @@ class RecorderNode(SuiteNode):
         """Suite topics with more writers in the graph than this recorder has matched."""
         return [t for t in ros_io.SUITE_TOPICS if self.count_publishers(t) > self.matched[t]]
 
+    def unanswered(self) -> bool:
+        """The last state recorded has no answer yet from a controller this recorder hears."""
+        return (self.matched[ros_io.TOPIC_WRENCH] > 0
+                and self.last_answer_ns < self.last_state_ns)
+
     def on_tick(self) -> None:
         self.join_state()
         if self.done_at is None:
@@ -192,6 +204,13 @@ class RecorderNode(SuiteNode):
         now = time.monotonic()
         if now - max(self.done_at, self.last_match) < self.grace:
             return
+        if self.unanswered():  # a loaded machine: the last answers come after the grace
+            if now - self.done_at <= self.grace + self.MATCH_WAIT:
+                return
+            self.get_logger().warning(f"the last state (t_ns={self.last_state_ns}) got no "
+                                      f"{ros_io.TOPIC_WRENCH} within {self.MATCH_WAIT} s: the "
+                                      "bag ends without its answer")
+            self.last_answer_ns = self.last_state_ns
         missing = self.unmatched()
         if not missing:
             self.finish(0)
