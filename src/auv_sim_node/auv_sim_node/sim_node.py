@@ -132,8 +132,9 @@ class SimNode(SuiteNode):
                       and time.monotonic() - self.wait_since_start > WAIT_REPORT):
                     self.discovery_said = True
                     text = (f"after {WAIT_REPORT:.0f} s {ros_io.TOPIC_STATE} has {have} of "
-                            f"{self.wait_subscribers} subscribers (sim.wait_subscribers); "
-                            f"discovery depends on {discovery_environment(os.environ)}")
+                            f"{self.wait_subscribers} subscribers (sim.wait_subscribers): "
+                            "nodes still starting, or not discovered; discovery depends on "
+                            f"{discovery_environment(os.environ)}")
                     self.get_logger().warning(text)
                     self.event(text)
             elif time.monotonic() - self.matched_at >= MATCH_SETTLE:
