@@ -136,11 +136,12 @@ def test_replay_to_recorder_round_trip_keeps_every_message(good_bag: Path, tmp_p
                                   "--wait-subscribers", "1"])
     assert runner.wait(rep, 60) and rep.rc == 0, runner.logs()
     assert runner.wait(rec, 30) and rec.rc == 0, runner.logs()  # ends after the replayed "done"
+    from auv_common.ros_io import NOT_REPLAYED
     from dds_helpers import read_mcap, stamp_ns
 
     a, b = read_bag(good_bag), read_bag(copy)
-    # the copy's recorder adds its own /diagnostics to the replayed ones: every replayed
-    # status is in the copy, the others are that recorder's
+    # the copy's recorder and the replay add their own /diagnostics to the replayed ones:
+    # every replayed status is in the copy, the others are theirs
     diagnostics = "/diagnostics"
     assert a.counts.get(diagnostics, 0) > 0
     statuses = {}
@@ -150,8 +151,10 @@ def test_replay_to_recorder_round_trip_keeps_every_message(good_bag: Path, tmp_p
     extra = list(statuses["b"])
     for item in statuses["a"]:
         extra.remove(item)  # ValueError: a replayed status missing from the copy
-    assert extra and {name for _, name, _ in extra} == {"recorder"}, extra
-    assert {**b.counts, diagnostics: 0} == {**a.counts, diagnostics: 0}
+    assert extra and {name for _, name, _ in extra} == {"recorder", "auv_replay"}, extra
+    # not replayed (the copy's /parameter_events are the replay node's own declarations)
+    skip = {diagnostics: 0, **dict.fromkeys(NOT_REPLAYED, 0)}
+    assert {**b.counts, **skip} == {**a.counts, **skip}
     for topic in a.rows:
         assert b.rows[topic] == a.rows[topic], topic
     assert b.status == a.status

@@ -29,7 +29,7 @@ from rosbags.typesys import Stores, get_typestore
 from auv_common import frames as fr
 from auv_common import ros_io
 from auv_common.config import ConfigError
-from auv_common.ros_runtime import SuiteNode, run_node
+from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 
 MATCH_SETTLE = 0.5  # s wall between "subscribers matched" and the first message
 
@@ -126,7 +126,11 @@ class ReplayNode(SuiteNode):
         self.t0_wall = 0.0
         self.sent = 0
         self.create_timer(0.0, self.pump)
+        self.start_diagnostics(declare_and_validate(self, ("diagnostics",)))
         self.get_logger().info(f"replaying {len(wanted)} topics from {bag} at rate {rate}")
+
+    def diagnose(self, report, now: float) -> None:
+        report.add(sent=self.sent, rate=self.rate)
 
     def pump(self) -> None:
         """Publish every message that is due; one message ahead is kept pending."""
