@@ -166,9 +166,10 @@ QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 QOS_VIEWER = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                         reliability=ReliabilityPolicy.BEST_EFFORT,
                         durability=DurabilityPolicy.VOLATILE)
-# A mission: reliable, the last one kept for a guidance node that starts after the planner
-# sent it (a planner that publishes volatile still matches).
-QOS_MISSION = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+# Missions: reliable, volatile (a planner's default QoS matches), and deep enough that a burst
+# of them is taken one by one, each accepted or rejected on /suite/events (depth 1 lost all but
+# the last of three sent within a step of a loaded run).
+QOS_MISSION = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.VOLATILE)
 # The reference path is published once per run: latched, the last sample only.
