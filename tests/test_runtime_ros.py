@@ -366,3 +366,20 @@ def test_the_nodes_fly_a_rep103_state_as_its_ned_twin_and_reject_an_unplaced_fra
     assert b[20_000_000] == (0.0, 0.0)
     assert "frame id 'auv_world' names no known convention" in gui_log, gui_log
     assert "state rejected, zero wrench" in ctl_log, ctl_log
+
+
+def test_a_node_that_only_reads_a_gain_at_start_refuses_it_at_runtime(runner):
+    """controller.tau_u_max is tunable on the controller, but the sim reads it (its plant's
+    actuator limit) at start only: set on the sim it is refused as read-only, not accepted
+    and ignored; the descriptor says why."""
+    sim = runner.node("sim_node")  # lockstep, waiting for its subscribers: enough to ask it
+    calls = [["controller.tau_u_max", 100.0]]
+    probe = runner.start("param_probe", [PYTHON, "-c", PARAM_PROBE, "-1", "sim_node",
+                                         json.dumps(calls), "60"])
+    try:
+        assert runner.wait(probe, 90) and probe.rc == 0, runner.logs()
+    finally:
+        runner.stop([sim, probe])
+    out = probe.stdout()
+    (name, ok, why, _), = json.loads(out.split("RESULT ", 1)[1].splitlines()[0])
+    assert not ok and "read-only" in why, why

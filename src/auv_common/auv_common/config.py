@@ -326,10 +326,15 @@ STRUCTURAL: dict[str, str] = {
 }
 
 
-def read_only_reason(name: str) -> str:
-    """Why ``name`` cannot be set on a running node."""
-    why = STRUCTURAL.get(name, "it is read at start only; the tunable ones are the gains "
-                               "and limits (docs/parameters.md)")
+def read_only_reason(name: str, applied_here: bool = True) -> str:
+    """Why ``name`` cannot be set on a running node (``applied_here`` False: a TUNABLE name
+    on a node that only reads it at start, e.g. the sim's actuator limits)."""
+    if name in TUNABLE and not applied_here:
+        why = ("this node reads it at start only; the node that applies it takes it at "
+               "runtime (docs/parameters.md)")
+    else:
+        why = STRUCTURAL.get(name, "it is read at start only; the tunable ones are the gains "
+                                   "and limits (docs/parameters.md)")
     return f"parameter '{name}' is read-only: {why}; restart the node to change it"
 # Parameter namespaces another package owns and validates (its nodes' own schema): a params
 # file may hold them beside the core ones.

@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
-LEVEL_NAMES = {OK: "OK", WARN: "WARN", ERROR: "ERROR"}
 # What the diagnostics.<measure>_warn / _error parameters limit (auv_common.config)
 MEASURES = ("rejected", "stall", "wrench_wait", "envelope", "saturation", "shortfall",
             "dropped")

@@ -311,6 +311,11 @@ def path_end(path: Path) -> float:
     return float(getattr(path, "length", math.inf))
 
 
+def last_waypoint(path: Path) -> int:
+    """The index of the last waypoint of ``path`` (-1: not a waypoint path)."""
+    return len(getattr(path, "x", ())) - 1
+
+
 def nearest_s(path: Path, x: float, z: float, s_lo: float, s_hi: float,
               step: float = 0.25) -> float:
     """The path parameter in [s_lo, s_hi] whose point is nearest to (x, z).

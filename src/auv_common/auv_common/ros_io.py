@@ -518,11 +518,18 @@ def diagnostics_msg(t_ns: int, name: str, level: int, message: str,
     return m
 
 
-def progress_msg(t_ns: int, s: float, s_end: float, last_waypoint: int) -> Vector3Stamped:
-    """/guidance/progress: the virtual target's s against the mission's end s_end."""
-    m = _stamped(Vector3Stamped, t_ns, FRAME_FRENET)
+def fill_progress(m: Vector3Stamped, t_ns: int, s: float, s_end: float,
+                  last_waypoint: int) -> Vector3Stamped:
+    """Write /guidance/progress (the virtual target's s against the mission's end s_end)
+    into ``m`` in place."""
+    set_stamp(m.header.stamp, t_ns)
     m.vector.x, m.vector.y, m.vector.z = float(s), float(s_end), float(last_waypoint)
     return m
+
+
+def progress_msg(t_ns: int, s: float, s_end: float, last_waypoint: int) -> Vector3Stamped:
+    return fill_progress(_stamped(Vector3Stamped, 0, FRAME_FRENET), t_ns, s, s_end,
+                         last_waypoint)
 
 
 def progress_from_msg(m: Vector3Stamped) -> tuple[float, float, int]:

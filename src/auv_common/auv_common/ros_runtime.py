@@ -33,23 +33,24 @@ from auv_common.fastdds import detach_participant_listener, use_suite_profile
 
 
 def declare_and_validate(node: Node, prefixes: Iterable[str],
-                         schema: Mapping[str, ParamSpec] = SCHEMA) -> dict[str, Any]:
+                         schema: Mapping[str, ParamSpec] = SCHEMA,
+                         tunable: bool = False) -> dict[str, Any]:
     """Declare the schema parameters under ``prefixes`` on ``node`` and validate their values.
 
     ``schema``: the core one, or a package's own with it (auv_live.params). Raises
-    ConfigError naming the first missing or bad parameter. Parameters in config.TUNABLE are
-    declared writable (a SuiteNode validates and applies a change: :meth:`SuiteNode.tunable`),
-    every other one read-only with the reason in its description.
+    ConfigError naming the first missing or bad parameter. With ``tunable`` (a node that
+    applies changes: :meth:`SuiteNode.tunable`) the names in config.TUNABLE are declared
+    writable; every other one is read-only with the reason in its description.
     """
     names = schema_names(prefixes, schema)
     for name in names:
         spec = schema[name]
-        tunable = name in TUNABLE
-        description = spec.description if tunable else (
-            f"{spec.description} ({read_only_reason(name)})")
+        writable = tunable and name in TUNABLE
+        description = spec.description if writable else (
+            f"{spec.description} ({read_only_reason(name, applied_here=False)})")
         node.declare_parameter(name, None, ParameterDescriptor(
             description=description, additional_constraints=f"allowed {spec.range_text()}",
-            dynamic_typing=True, read_only=not tunable))
+            dynamic_typing=True, read_only=not writable))
     values = {}
     for name in names:
         value = node.get_parameter(name).value
@@ -71,13 +72,17 @@ class SuiteNode(Node):
         self.finished = False
         self.exit_code = Exit.OK
         self.last_activity = time.monotonic()  # nodes that drain on exit update it
-        self.rejected = 0  # inputs or outputs rejected (reject)
-        self.rejected_count = health.PeriodCounter()
+        self.rejected_count = health.PeriodCounter()  # inputs or outputs rejected (reject)
         self.pub_events = (self.create_publisher(ros_io.String, ros_io.TOPIC_EVENTS,
                                                  ros_io.QOS_PUBLISH) if events else None)
         self.pub_diagnostics = None
         self.cfg: dict[str, Any] = {}  # tunable: the validated parameters, changes applied
         self.pending: dict[str, Any] = {}  # accepted changes the next step applies
+
+    @property
+    def rejected(self) -> int:
+        """Inputs or outputs rejected so far."""
+        return self.rejected_count.total
 
     def finish(self, code: Exit = Exit.OK) -> None:
         self.finished = True
@@ -90,7 +95,6 @@ class SuiteNode(Node):
 
     def reject(self, text: str) -> None:
         """A rejected input or output: counted, on /suite/events, in the log (rate-limited)."""
-        self.rejected += 1
         self.rejected_count.add()
         self.event(text)
         self.get_logger().warning(text, throttle_duration_sec=1.0)
@@ -123,8 +127,9 @@ class SuiteNode(Node):
     def tunable(self, cfg: dict[str, Any]) -> None:
         """Take SetParameters on the declared TUNABLE parameters: validated against ``cfg``
         as at start (a bad value is refused with the start-up check's reason), kept in
-        :attr:`pending` until the node's next step calls :meth:`take_changes`. An attempt on
-        a read-only one is refused by rclpy; this node says why on /suite/events."""
+        :attr:`pending` until the node's next step calls :meth:`take_changes` (its parameters
+        declared with ``tunable``). An attempt on a read-only one is refused by rclpy; this
+        node says why on /suite/events."""
         self.cfg = dict(cfg)
         self.add_pre_set_parameters_callback(self._on_pre_set)
         self.add_on_set_parameters_callback(self._on_set)
@@ -136,11 +141,8 @@ class SuiteNode(Node):
         return params
 
     def _on_set(self, params: list[Parameter]) -> SetParametersResult:
-        changes = {p.name: p.value for p in params}
+        changes = {p.name: p.value for p in params}  # rclpy let through writable ones only
         try:
-            unknown = [n for n in changes if n not in self.cfg or n not in TUNABLE]
-            if unknown:
-                raise ConfigError(read_only_reason(unknown[0]), unknown[0])
             checked = validate_changes({**self.cfg, **self.pending}, changes)
         except ConfigError as exc:
             self.event(f"parameter set refused: {exc}")

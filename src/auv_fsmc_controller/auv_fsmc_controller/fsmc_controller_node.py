@@ -38,7 +38,7 @@ ALL_STOP = (0.0, 0.0, 0.0)  # rad, rad, rad/s: the actuated vehicle's zero comma
 class FsmcControllerNode(SuiteNode):
     def __init__(self) -> None:
         super().__init__("fsmc_controller_node")
-        cfg = declare_and_validate(self, PARAMS)
+        cfg = declare_and_validate(self, PARAMS, tunable=True)
         self.controller = controller_from_config(cfg)
         self.actuated = cfg["plant.model"] != "paper"
         self.dt = cfg["sim.dt"]
@@ -72,7 +72,6 @@ class FsmcControllerNode(SuiteNode):
         self.saturated = health.PeriodCounter()  # steps with a saturation bit
         self.shortfall = health.PeakMeter()  # actuated: |asked - achieved| / limit
         self.last_out = None  # the law's last ControlOutput
-        self.tau_max = (cfg["controller.tau_u_max"], cfg["controller.tau_q_max"])
         self.tunable(cfg)
         self.start_diagnostics(cfg)
         self.get_logger().info(f"law {self.controller.law}")
@@ -113,7 +112,6 @@ class FsmcControllerNode(SuiteNode):
         changed = self.take_changes(t_ns)
         if changed is not None:  # gains set at runtime act from this step
             self.controller.retune(changed)
-            self.tau_max = (changed["controller.tau_u_max"], changed["controller.tau_q_max"])
         self.meter.step(time.monotonic())
         msg = parts[ros_io.TOPIC_STATE]
         if msg.header.frame_id != ros_io.FRAME_WORLD or msg.child_frame_id != ros_io.FRAME_BODY:
@@ -146,8 +144,8 @@ class FsmcControllerNode(SuiteNode):
         if self.actuated and ros_io.all_finite((c.tau_u, c.tau_q)):
             a = allocate(self.alloc, full, act, c.tau_u, c.tau_q, self.dt)
             sat_u, sat_q, command = sat_u or a.sat_u, sat_q or a.sat_q, a.cmd
-            self.shortfall.add(max(abs(c.tau_u - a.tau_u) / self.tau_max[0],
-                                   abs(c.tau_q - a.tau_q) / self.tau_max[1]))
+            self.shortfall.add(max(abs(c.tau_u - a.tau_u) / self.cfg["controller.tau_u_max"],
+                                   abs(c.tau_q - a.tau_q) / self.cfg["controller.tau_q_max"]))
             self.controller.applied(a.tau_u, a.tau_q)  # what the observers integrate
         if not ros_io.all_finite((c.tau_u, c.tau_q, *command)):
             self.reject(f"non-finite wrench computed at t_ns={t_ns}: zero wrench")

@@ -18,7 +18,7 @@ import time
 
 from auv_common import health, ros_io
 from auv_common.config import SCHEMA, ConfigError
-from auv_common.paths import WaypointPath, nearest_s, path_end
+from auv_common.paths import WaypointPath, last_waypoint, nearest_s, path_end
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_los_guidance.guidance import guidance_from_config
 
@@ -30,13 +30,12 @@ PARAMS = ("path", "guidance", "controller.law",  # controller.law: command_filte
 class LosGuidanceNode(SuiteNode):
     def __init__(self) -> None:
         super().__init__("los_guidance_node")
-        cfg = declare_and_validate(self, PARAMS)
+        cfg = declare_and_validate(self, PARAMS, tunable=True)
         self.guidance = guidance_from_config(cfg)
         self.six_dof = cfg["plant.model"] != "paper"
-        self.U_d = cfg["guidance.U_d"]
         self.radius = cfg["path.waypoints.radius"]  # m: a mission's arcs
         self.s_end = path_end(self.guidance.path)  # mission end (inf: none); sim_node stops
-        self.last_waypoint = len(getattr(self.guidance.path, "x", ())) - 1
+        self.last_waypoint = last_waypoint(self.guidance.path)
         self.mission_no = 0  # 0: the params file's path; 1, 2, ...: /mission/path
         self.mission: WaypointPath | None = None  # received, taken at the next state
         self.pubs = {topic: self.create_publisher(ros_io.SUITE_TOPICS[topic], topic,
@@ -49,6 +48,7 @@ class LosGuidanceNode(SuiteNode):
         self.create_subscription(ros_io.PathMsg, ros_io.TOPIC_MISSION, self.on_mission,
                                  ros_io.qos_for(ros_io.TOPIC_MISSION, "subscribe"))
         self.out = ros_io.new_guidance_msgs()  # filled in place each step
+        self.progress_out = ros_io.progress_msg(0, 0.0, self.s_end, self.last_waypoint)
         self.last_t_ns: int | None = None
         self.last_good = None  # last finite GuidanceOutput
         self.meter = health.StepMeter(time.monotonic())
@@ -56,8 +56,8 @@ class LosGuidanceNode(SuiteNode):
         self.start_diagnostics(cfg)
 
     def publish(self, t_ns: int, g) -> None:
-        self.pubs[ros_io.TOPIC_PROGRESS].publish(
-            ros_io.progress_msg(t_ns, g.s, self.s_end, self.last_waypoint))
+        self.pubs[ros_io.TOPIC_PROGRESS].publish(ros_io.fill_progress(
+            self.progress_out, t_ns, g.s, self.s_end, self.last_waypoint))
         for topic, msg in ros_io.fill_guidance(self.out, t_ns, g).items():
             self.pubs[topic].publish(msg)
 
@@ -79,7 +79,7 @@ class LosGuidanceNode(SuiteNode):
         path, self.mission = self.mission, None
         s = nearest_s(path, state[0], state[1], 0.0, path.length)
         self.guidance.follow(path, s)
-        self.s_end, self.last_waypoint = path.length, len(path.x) - 1
+        self.s_end, self.last_waypoint = path.length, last_waypoint(path)
         self.mission_no += 1
         self.event(f"mission {self.mission_no} from t_ns={t_ns}: {len(path.x)} waypoints, "
                    f"{path.length:.3f} m; virtual target at s = {s:.3f} (nearest the vehicle)")
@@ -87,7 +87,7 @@ class LosGuidanceNode(SuiteNode):
                                f"t = {t_ns * 1e-9:.2f} s, virtual target at s = {s:.3f}")
 
     def diagnose(self, report: health.Health, now: float) -> None:
-        steps, rate = self.meter.take(now)
+        _, rate = self.meter.take(now)
         report.add(steps=self.meter.steps.total, step_rate=rate, mission=self.mission_no,
                    s_end=self.s_end)
         if self.meter.last_step is not None:
@@ -101,9 +101,9 @@ class LosGuidanceNode(SuiteNode):
 
     def resume(self, t_ns: int, state: tuple[float, ...]) -> None:
         """Joining a run under way (a restart): put the virtual target nearest the vehicle."""
-        s0, t = self.guidance.s, t_ns * 1e-9
+        s0, t, U_d = self.guidance.s, t_ns * 1e-9, self.guidance.g.U_d
         self.guidance.s = nearest_s(self.guidance.path, state[0], state[1],
-                                    s0 - 10.0, s0 + 2.0 * self.U_d * t + 50.0)  # to the end
+                                    s0 - 10.0, s0 + 2.0 * U_d * t + 50.0)  # to the end
         self.get_logger().warning(f"joined at t = {t:.2f} s: virtual target resumed at "
                                   f"s = {self.guidance.s:.3f}")
 
@@ -128,7 +128,6 @@ class LosGuidanceNode(SuiteNode):
         changed = self.take_changes(t_ns)
         if changed is not None:  # gains set at runtime act from this step
             self.guidance.retune(changed)
-            self.U_d = changed["guidance.U_d"]
         g = None
         if ros_io.all_finite(state):
             if self.last_t_ns is None and t_ns > 0:

@@ -27,7 +27,7 @@ from std_msgs.msg import String
 from auv_common import events, health, ros_io
 from auv_common.exits import Exit
 from auv_common.fastdds import discovery_environment
-from auv_common.paths import path_end, path_from_config
+from auv_common.paths import last_waypoint, path_end, path_from_config
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_sim_node.pacing import WallPacer
 from auv_sim_node.plant import plant_from_config
@@ -52,10 +52,10 @@ class SimNode(SuiteNode):
         path = path_from_config(cfg)  # a bad waypoint list stops the node here (exit 2)
         self.s_end = path_end(path)
         self.mission = math.isfinite(self.s_end)
-        self.last_waypoint = len(getattr(path, "x", ())) - 1
         self.pending: tuple[float, ...] | None = None  # lockstep mission: command k, held
         self.target_s: float | None = None  # s of the virtual target stamped k
-        self.target_end: tuple[float, int] = (self.s_end, self.last_waypoint)  # of target_s
+        # (s_end, last waypoint) of target_s: the file's path until a progress message says
+        self.target_end: tuple[float, int] = (self.s_end, last_waypoint(path))
         self.mode = cfg["sim.mode"]
         self.dt_ns = int(round(cfg["sim.dt"] * 1e9))
         self.n_steps = int(round(cfg["scenario.duration"] / cfg["sim.dt"]))
@@ -110,7 +110,7 @@ class SimNode(SuiteNode):
             self.pacer = WallPacer(cfg["sim.dt"], cfg["sim.real_time_factor"])
             self.create_timer(self.pacer.period, self.on_tick, clock=steady)
         self.meter = health.StepMeter(time.monotonic())
-        self.waits = health.PeriodCounter()  # wrench waits warned about
+        self.wrench_waits = 0  # waits for a command the sim warned about
         self.longest_wait = health.PeakMeter()  # s wall, a step's wait for its answer
         self.wait_since_start = time.monotonic()
         self.discovery_said = False
@@ -301,7 +301,7 @@ class SimNode(SuiteNode):
                     f"{waited:.1f} s (wall); re-publishing the state and waiting")
                 self.event(f"wrench timeout at t_ns={self.t_ns()}")
                 self.warned = True
-                self.waits.add()
+                self.wrench_waits += 1
                 self.say_mismatch()
         # Until the loop has answered once, a writer or reader that matched after the first
         # state lost it (discovery is asymmetric, and slow on a loaded machine): re-send it
@@ -377,9 +377,9 @@ class SimNode(SuiteNode):
             self.try_advance()
 
     def diagnose(self, report: health.Health, now: float) -> None:
-        steps, rate = self.meter.take(now)
+        _, rate = self.meter.take(now)
         report.add(mode=self.mode, step=self.plant.k, of=self.n_steps,
-                   t=self.t_ns() * 1e-9, step_rate=rate, wrench_waits=self.waits.total)
+                   t=self.t_ns() * 1e-9, step_rate=rate, wrench_waits=self.wrench_waits)
         if not self.started:
             have = self.pub_state.get_subscription_count()
             late = have < self.wait_subscribers and now - self.wait_since_start > WAIT_REPORT
