@@ -20,7 +20,8 @@ PYTHON = sys.executable
 K4_NEW = 1.5  # 1/s: the paper file's k4 is 4.0
 
 # Waits for the run's /clock to pass argv[1] s, then sets what argv[3] lists (JSON: [[name,
-# value], ...], one call each) on node argv[2] and prints each call's (successful, reason).
+# value], ...], one call each) on node argv[2] and prints each call's (successful, reason,
+# the clock when the call was sent).
 PARAM_PROBE = r"""
 import json, sys, time
 import rclpy
@@ -45,10 +46,11 @@ assert until(client.services_are_ready), 'no parameter services'
 assert until(lambda: clock[0] >= t_set), f'clock at {clock[0]}'
 out = []
 for name, value in calls:
+    sent = clock[0]  # the run's time when the call leaves; spinning for the answer moves it
     fut = client.set_parameters([Parameter(name, value=value)])
     assert until(fut.done), 'no answer'
     r = fut.result().results[0]
-    out.append([name, r.successful, r.reason, clock[0]])
+    out.append([name, r.successful, r.reason, sent])
 print('RESULT ' + json.dumps(out), flush=True)
 close_node(node)
 """
@@ -134,7 +136,7 @@ def test_k4_set_on_a_live_controller_acts_from_the_step_its_event_names(runner, 
     out = probe.stdout()
     assert "RESULT " in out, runner.logs()
     results = json.loads(out.split("RESULT ", 1)[1].splitlines()[0])
-    (n1, ok1, why1, _), (n2, ok2, why2, _), (n3, ok3, _, clock_set) = results
+    (n1, ok1, why1, _), (n2, ok2, why2, _), (n3, ok3, _, clock_sent) = results
     assert not ok1 and "'controller.k4' = -1.0: out of range" in why1, why1
     assert not ok2 and "read-only" in why2, why2
     assert ok3
@@ -146,7 +148,7 @@ def test_k4_set_on_a_live_controller_acts_from_the_step_its_event_names(runner, 
     assert [(c.node, c.name, float(c.value), float(c.old)) for c in changes] == [
         ("fsmc_controller_node", "controller.k4", K4_NEW, cfg["controller.k4"])], lines
     t_change = changes[0].t_ns
-    assert t_change >= clock_set, (t_change, clock_set)  # not before it was set
+    assert t_change >= clock_sent, (t_change, clock_sent)  # not before it was sent
     assert any("refused" in x and "controller.law" in x and "chosen when the node starts" in x
                for x in lines), lines  # the read-only parameter says why
     assert any("refused" in x and "out of range" in x for x in lines), lines
