@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from auv_common import events, ros_io
-from auv_common.config import default_config_path, load_params_file
+from auv_common.config import default_config_path, load_params_file, read_params_file
 from auv_common.paths import WaypointPath
 
 PYTHON = sys.executable
@@ -56,7 +56,8 @@ close_node(node)
 """
 
 # Publishes the missions of argv[1] (JSON: [[t_s, frame, [x...], [z...]], ...]) on
-# /mission/path the way a planner does, each once the run's /clock passed its t_s; stays.
+# /mission/path the way a planner does, each once the run's /clock passed its t_s and argv[3]
+# readers (guidance, recorder, ...) have matched; stays.
 MISSION_PROBE = r"""
 import json, sys, time
 import rclpy
@@ -76,7 +77,7 @@ def until(cond):
     while time.monotonic() < end and not cond():
         rclpy.spin_once(node, timeout_sec=0.02)
     return cond()
-assert until(lambda: pub.get_subscription_count() >= 2), 'guidance and recorder'
+assert until(lambda: pub.get_subscription_count() >= int(sys.argv[3])), 'mission readers'
 for t_s, frame, xs, zs in missions:
     assert until(lambda: clock[0] >= t_s * 1e9), f'clock at {clock[0]}'
     msg = ros_io.mission_msg(clock[0], xs, zs)
@@ -88,17 +89,19 @@ close_node(node)
 """
 
 
-def _lockstep_with(runner, bag: Path, params: dict, probe):
-    """Recorder, guidance, controller and sim in lockstep, with ``probe`` started beside
-    them; (sim, recorder, probe, others)."""
+def _lockstep_with(runner, bag: Path, params: dict, probe, scene: bool = False):
+    """Recorder, guidance, controller (and the scene node) and sim in lockstep, with
+    ``probe`` started beside them; (sim, recorder, probe, others)."""
     from dds_helpers import recorder_args
 
     rec = runner.node("recorder", params, pre_args=recorder_args(bag))
-    gui = runner.node("los_guidance_node", params)
-    ctl = runner.node("fsmc_controller_node", params)
+    others = [runner.node("los_guidance_node", params),
+              runner.node("fsmc_controller_node", params)]
+    if scene:
+        others.append(runner.node("scene_node", params))
     p = probe()
-    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 3})
-    return sim, rec, p, [gui, ctl]
+    sim = runner.node("sim_node", {**params, "sim.wait_subscribers": 1 + len(others)})
+    return sim, rec, p, others
 
 
 def _finish(runner, sim, rec, probe, others, timeout: float = 240.0) -> None:
@@ -208,8 +211,10 @@ def test_a_mission_sent_mid_run_is_followed_to_mission_complete(runner, tmp_path
     virtual target restarts at the point nearest the vehicle, the vehicle follows it and the
     sim ends the run at its last waypoint. A mission that cannot be joined (a turn too sharp
     for the radius), an empty one and one in another frame are rejected before it, each with
-    its reason, and the path is kept."""
-    from dds_helpers import read_mcap
+    its reason, and the path is kept. The scene node draws the mission it took (/scene/path)
+    and samples on it from the step it was taken."""
+    from auv_live.scene import path_samples, scene_of
+    from dds_helpers import read_mcap, stamp_ns
 
     xs, zs = [5.0, 25.0, 45.0, 60.0], [11.0, 11.0, 14.0, 14.0]
     params = {"controller.law": "fsmc", "scenario.duration": 80.0, "scenario.t_ss": 10.0,
@@ -221,7 +226,8 @@ def test_a_mission_sent_mid_run_is_followed_to_mission_complete(runner, tmp_path
                  [2.0, "world_ned", xs, zs]]
     sim, rec, probe, others = _lockstep_with(
         runner, bag, params, lambda: runner.start(
-            "mission_probe", [PYTHON, "-c", MISSION_PROBE, json.dumps(missions), "300"]))
+            "mission_probe", [PYTHON, "-c", MISSION_PROBE, json.dumps(missions), "300", "3"]),
+        scene=True)
     _finish(runner, sim, rec, probe, others)
     msgs = read_mcap(bag)
     status = [m.data for _, m in msgs[ros_io.TOPIC_STATUS]]
@@ -258,6 +264,26 @@ def test_a_mission_sent_mid_run_is_followed_to_mission_complete(runner, tmp_path
               if t > t_mission + 10_000_000_000]
     # m, 10 s after the switch, turns included (the paper's tanh run: 0.05 after t_ss)
     assert max(math.hypot(e.x, e.z) for e in errors) < 0.25
+
+    # the scene: the run's path at start, the mission's from the step it was taken
+    cfg = load_params_file(default_config_path(), params)
+    drawn = [m for _, m in msgs[ros_io.TOPIC_SCENE_PATH]]
+    assert len(drawn) == 2 and stamp_ns(drawn[1]) == t_mission, [stamp_ns(m) for m in drawn]
+    step = read_params_file(default_config_path(), "scene_node")["scene.path_step"]
+    want = path_samples(path, 0.0, path.length, step)
+    assert [(p.pose.position.x, p.pose.position.z) for p in drawn[1].poses] == [
+        (x, z) for x, z, _ in want]
+    targets = _by_stamp(msgs, ros_io.TOPIC_VIRTUAL_TARGET)
+    markers = sorted((stamp_ns(m.markers[0]), m) for _, m in msgs[ros_io.TOPIC_SCENE_MARKERS])
+    assert markers[0][0] < t_mission < markers[-1][0]
+    after_scene = [(t, m) for t, m in markers if t >= t_mission + 1_000_000_000]
+    assert len(after_scene) > 100
+    for t, m in after_scene:  # the aim point on the mission's tangent
+        tgt = targets[t].point
+        aim = scene_of(path, ros_io.state_from_msg(states[t]), tgt.y, tgt.x, tgt.z,
+                       cfg["guidance.delta_z"], cfg["guidance.U_d"])
+        got = m.markers[3].pose.position
+        assert (got.x, got.z) == pytest.approx((aim.x_aim, aim.z_aim), abs=1e-9), t
 
 
 def test_the_example_mission_sender_is_answered_by_a_running_guidance(runner, tmp_path):

@@ -8,6 +8,7 @@ from typing import NamedTuple
 SIM = "sim_node"  # the source a sim line starts with (the sim node's name)
 _WRENCH_WAIT = re.compile(rf"^{SIM}: wrench wait at t_ns=(\d+) ended after ([0-9.]+) s$")
 _PARAMETER = re.compile(r"^(\S+): parameter (\S+) = (.+) from t_ns=(\d+) \(was (.+)\)$")
+_MISSION = re.compile(r"^(\S+): mission (\d+) from t_ns=(\d+): (\d+) waypoints, ([0-9.]+) m;")
 
 
 def line(source: str, text: str) -> str:
@@ -47,3 +48,27 @@ def parse_parameter_change(text: str) -> ParameterChange | None:
     if m is None:
         return None
     return ParameterChange(m.group(1), int(m.group(4)), m.group(2), m.group(3), m.group(5))
+
+
+def mission_taken(no: int, t_ns: int, waypoints: int, length: float, s: float) -> str:
+    """The guidance's account of mission ``no`` followed from the step stamped ``t_ns`` (the
+    text; :meth:`SuiteNode.event` prefixes the node)."""
+    return (f"mission {no} from t_ns={t_ns}: {waypoints} waypoints, {length:.3f} m; "
+            f"virtual target at s = {s:.3f} (nearest the vehicle)")
+
+
+class MissionTaken(NamedTuple):
+    node: str
+    no: int  # 1, 2, ...: the missions the guidance took, in order
+    t_ns: int  # the stamp of the first step that followed it
+    waypoints: int
+    length: float  # m, to the millimetre as written
+
+
+def parse_mission_taken(text: str) -> MissionTaken | None:
+    """The mission a :func:`mission_taken` line (as received) reports; None for others."""
+    m = _MISSION.match(text)
+    if m is None:
+        return None
+    return MissionTaken(m.group(1), int(m.group(2)), int(m.group(3)), int(m.group(4)),
+                        float(m.group(5)))

@@ -72,7 +72,9 @@ from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
 from auv_common import frames
+from auv_common.config import SCHEMA
 from auv_common.numerics import euler_zyx, quaternion_zyx
+from auv_common.paths import WaypointPath
 
 FRAME_WORLD = "world_ned"
 FRAME_BODY = "base_link_frd"
@@ -558,6 +560,15 @@ def mission_from_msg(m: PathMsg) -> tuple[list[float], list[float]]:
         xs.append(x)
         zs.append(z)
     return xs, zs
+
+
+def mission_path(m: PathMsg, radius: float) -> WaypointPath:
+    """The path a /mission/path message asks for: its waypoints (:func:`mission_from_msg`)
+    checked as a params file's (depths) and joined by arcs of ``radius`` [m]. ValueError or
+    ConfigError naming the field, the waypoint or the radius."""
+    xs, zs = mission_from_msg(m)
+    SCHEMA["path.waypoints.z"].check(zs)  # depths, as a params file's waypoints
+    return WaypointPath(xs, zs, radius)
 
 
 def mission_msg(t_ns: int, xs: Sequence[float], zs: Sequence[float]) -> PathMsg:

@@ -48,3 +48,26 @@ def test_a_bad_joint_state_names_the_culprit(change, culprit):
     change(m)
     with pytest.raises(ValueError, match=culprit):
         ros_io.actuators_from_msg(m)
+
+
+def test_a_mission_line_is_read_back_as_written():
+    from auv_common import events
+
+    text = events.line("los_guidance_node",
+                       events.mission_taken(2, 2_010_000_000, 4, 56.41649, 3.2))
+    assert events.parse_mission_taken(text) == events.MissionTaken(
+        "los_guidance_node", 2, 2_010_000_000, 4, 56.416)
+    assert events.parse_mission_taken("los_guidance_node: mission rejected (0 poses)") is None
+
+
+def test_a_mission_message_becomes_the_path_the_guidance_follows():
+    """ros_io.mission_path: the waypoints of the message joined by arcs of the radius; a
+    negative depth is refused as a params file's waypoints are, naming the parameter."""
+    from auv_common.config import ConfigError
+    from auv_common.paths import WaypointPath
+
+    path = ros_io.mission_path(ros_io.mission_msg(0, [0.0, 20.0, 40.0], [5.0, 5.0, 9.0]), 10.0)
+    want = WaypointPath([0.0, 20.0, 40.0], [5.0, 5.0, 9.0], 10.0)
+    assert path.length == want.length and path.point(17.0) == want.point(17.0)
+    with pytest.raises(ConfigError, match="path.waypoints.z"):
+        ros_io.mission_path(ros_io.mission_msg(0, [0.0, 20.0], [5.0, -1.0]), 10.0)

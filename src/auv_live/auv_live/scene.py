@@ -72,12 +72,14 @@ class SceneSampler:
 
     A stamp is due when it reaches the next multiple of the period (stamps are sim time,
     so the rate holds in lockstep and realtime alike). A stamp before the last sample
-    starts over (a new run on the same domain).
+    starts over (a new run on the same domain), on the run's own path.
     """
 
     def __init__(self, path: Path, rate: float, delta_z: float, U_d: float,
                  pending_max: int) -> None:
         self.path = path
+        self.run_path = path  # the params file's: what a new run starts on
+        self.switch: tuple[int, Path] | None = None  # a mission, from the stamp it was taken
         # stamps of one stream held for their partner, at most: the history the writers keep
         # for a late-matched reader, so a partner that can still come is never dropped
         self.pending_max = pending_max
@@ -89,10 +91,15 @@ class SceneSampler:
         self.states: dict[int, tuple[float, ...]] = {}
         self.targets: dict[int, tuple[float, float, float]] = {}
 
+    def follow(self, path: Path, t_ns: int) -> None:
+        """Sample on ``path`` from stamp ``t_ns`` on: the step a guidance took it from."""
+        self.switch = (t_ns, path)
+
     def _due(self, t_ns: int) -> bool:
         if t_ns < self.last_ns:  # the sim started again
             self.next_ns, self.last_ns = 0, -1
             self.states, self.targets = {}, {}
+            self.path, self.switch = self.run_path, None
         return t_ns >= self.next_ns
 
     def wants(self, t_ns: int) -> bool:
@@ -116,6 +123,8 @@ class SceneSampler:
                 self._drop_before(t_ns)  # a partner that never came (docs/reliability.md #33)
             return None
         state, (s, x_F, z_F) = self.states[t_ns], self.targets[t_ns]
+        if self.switch is not None and t_ns >= self.switch[0]:
+            self.path, self.switch = self.switch[1], None
         self.last_ns = t_ns
         self.next_ns = (t_ns // self.period_ns + 1) * self.period_ns
         self._drop_before(self.next_ns)

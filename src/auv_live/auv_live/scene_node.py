@@ -9,6 +9,12 @@ stamp. Nothing in the loop waits for it. To keep its CPU off the loop's shared c
 ``POLL_PERIOD`` s of wall time (auv_live.readers: no executor dispatch per message), merges
 them in stamp order, reads each stamp off the bytes and decodes only the messages a sample
 needs (one per period).
+
+A mission (/mission/path, docs/missions.md) is checked as the guidance checks it and kept; when
+the guidance's line on /suite/events says it took one, the node publishes that mission's
+/scene/path and samples on it from the stamp the line names. Both are polled too, after the
+batch of states and targets: the guidance writes the line before its target of that stamp, so
+a batch that holds the target has the line beside it.
 """
 
 from __future__ import annotations
@@ -17,15 +23,18 @@ from rclpy.clock import Clock, ClockType
 from rclpy.serialization import deserialize_message
 from rclpy.subscription import Subscription
 
-from auv_common import ros_io
+from auv_common import events, ros_io
+from auv_common.config import ConfigError
+from auv_common.paths import WaypointPath
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_live.params import SCHEMA_WITH_LIVE
 from auv_live.readers import PolledReaders, by_stamp, on_wall_time, take_all
-from auv_live.scene import path_from_run, sampler_from_config
+from auv_live.scene import path_from_run, path_samples, sampler_from_config
 
 PARAMS = ("scene", "path", "guidance.s0", "guidance.U_d", "guidance.delta_z",
           "scenario.duration", "plant.model", "diagnostics")
 POLL_PERIOD = 0.05  # s wall between batches (the readers keep 1000 messages each)
+MISSIONS_KEPT = 10  # received missions kept for the guidance's line (its queue's depth)
 
 
 class SceneNode(SuiteNode):
@@ -43,8 +52,17 @@ class SceneNode(SuiteNode):
                                                 cfg["scene.hull_diameter"])
         self.errors = ros_io.scene_errors_msg()
         samples = path_from_run(cfg)
-        pubs[ros_io.TOPIC_SCENE_PATH].publish(ros_io.path_msg(0, samples))
+        self.pub_path = pubs[ros_io.TOPIC_SCENE_PATH]
+        self.pub_path.publish(ros_io.path_msg(0, samples))
+        self.radius, self.path_step = cfg["path.waypoints.radius"], cfg["scene.path_step"]
+        self.missions: list[WaypointPath] = []  # received and valid, newest last
+        self.taken: list[events.MissionTaken] = []  # the guidance's lines not matched yet
         self.readers = PolledReaders("scene_node_reader")
+        self.mission_in = self.readers.subscribe(
+            ros_io.PathMsg, ros_io.TOPIC_MISSION, ros_io.qos_for(ros_io.TOPIC_MISSION,
+                                                                 "subscribe"))
+        self.events_in = self.readers.subscribe(
+            ros_io.String, ros_io.TOPIC_EVENTS, ros_io.qos_for(ros_io.TOPIC_EVENTS, "subscribe"))
         # transient local, like the recorder: a reader matched late under load still gets the
         # writer's history, so no marker of the run's start is missing. The state is read only
         # once the target reader has matched a writer: a lockstep sim counts this node among its
@@ -57,6 +75,34 @@ class SceneNode(SuiteNode):
         self.start_diagnostics(cfg)
         self.get_logger().info(f"path: {len(samples)} poses; scene at "
                                f"{cfg['scene.rate']:g} Hz sim time")
+
+    def take_missions(self) -> None:
+        """Missions received (kept where the guidance would take them: it says why of one it
+        rejects) and the guidance's lines of those it took: each taken one is drawn and
+        sampled on from its stamp."""
+        for data in take_all(self.mission_in):
+            try:
+                path = ros_io.mission_path(deserialize_message(data, ros_io.PathMsg),
+                                           self.radius)
+            except (ValueError, ConfigError):
+                continue
+            self.missions = [*self.missions[1 - MISSIONS_KEPT:], path]
+        for data in take_all(self.events_in):
+            taken = events.parse_mission_taken(deserialize_message(data, ros_io.String).data)
+            if taken is not None:
+                self.taken.append(taken)
+        while self.taken:  # in order; one whose mission has not arrived yet waits for it
+            taken = self.taken[0]
+            path = next((p for p in reversed(self.missions) if len(p.x) == taken.waypoints
+                         and abs(p.length - taken.length) < 5e-4), None)
+            if path is None:
+                return
+            self.taken.pop(0)
+            self.sampler.follow(path, taken.t_ns)
+            samples = path_samples(path, 0.0, path.length, self.path_step)
+            self.pub_path.publish(ros_io.path_msg(taken.t_ns, samples))
+            self.get_logger().info(f"mission {taken.no}: {len(samples)} poses from "
+                                   f"t = {taken.t_ns * 1e-9:.2f} s")
 
     def join_state(self) -> None:
         """Subscribe to the state once the virtual-target reader has a matched writer."""
@@ -71,6 +117,7 @@ class SceneNode(SuiteNode):
         self.join_state()
         states = list(take_all(self.state_in)) if self.state_in is not None else []
         batches = [states, list(take_all(self.target_in))]
+        self.take_missions()  # after the batch: a line written before its targets is here
         for t_ns, kind, data in by_stamp(batches):
             if not self.sampler.wants(t_ns):
                 continue

@@ -52,3 +52,34 @@ def test_a_partner_that_never_comes_is_forgotten_beyond_the_history():
     for k in range(500):
         sampler.add_state(k * DT_NS, _state(k))
         assert len(sampler.states) <= 51
+
+
+def test_a_mission_is_sampled_on_from_the_stamp_the_guidance_took_it():
+    """follow(mission, T): samples of stamps before T keep the run's path (the aim point on
+    its tangent), from T on the mission's; a new run (stamps start over) is back on its own."""
+    from auv_common.paths import WaypointPath
+    from auv_live.scene import scene_of
+
+    sampler = _sampler()
+    run_path = sampler.path
+    mission = WaypointPath([0.0, 20.0, 40.0], [11.0, 11.0, 20.0], 10.0)
+    t_switch = 20 * DT_NS  # a sample stamp (every 5 steps at 20 Hz)
+    sampler.follow(mission, t_switch)
+    on = {}
+    for k in range(40):
+        sampler.add_state(k * DT_NS, _state(k))
+        scene = sampler.add_target(k * DT_NS, *_target(k))
+        if scene is not None:
+            on[k] = scene
+    assert sorted(on) == list(range(0, 40, 5))
+    cfg = paper_config()
+    for k, scene in on.items():
+        path = mission if k * DT_NS >= t_switch else run_path
+        other = run_path if path is mission else mission
+        want = scene_of(path, _state(k), *_target(k), cfg["guidance.delta_z"], cfg["guidance.U_d"])
+        assert scene == want, k
+        assert scene_of(other, _state(k), *_target(k), cfg["guidance.delta_z"],
+                        cfg["guidance.U_d"]) != want  # the tangent tells the paths apart
+    assert sampler.path is mission
+    sampler.add_state(0, _state(0))  # the sim started again
+    assert sampler.path is run_path and sampler.switch is None

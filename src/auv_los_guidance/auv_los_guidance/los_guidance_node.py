@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import time
 
-from auv_common import health, ros_io
-from auv_common.config import SCHEMA, ConfigError
+from auv_common import events, health, ros_io
+from auv_common.config import ConfigError
 from auv_common.paths import WaypointPath, last_waypoint, nearest_s, path_end
 from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
 from auv_los_guidance.guidance import guidance_from_config
@@ -65,9 +65,7 @@ class LosGuidanceNode(SuiteNode):
         """A mission: checked now, followed from the next state on (one not taken yet is
         replaced)."""
         try:
-            xs, zs = ros_io.mission_from_msg(msg)
-            SCHEMA["path.waypoints.z"].check(zs)  # depths, as a params file's waypoints
-            path = WaypointPath(xs, zs, self.radius)
+            path = ros_io.mission_path(msg, self.radius)
         except (ValueError, ConfigError) as exc:  # ConfigError: the waypoint, the radius
             self.reject(f"mission rejected ({len(msg.poses)} poses): {exc}; the current "
                         "path is kept")
@@ -81,8 +79,7 @@ class LosGuidanceNode(SuiteNode):
         self.guidance.follow(path, s)
         self.s_end, self.last_waypoint = path.length, last_waypoint(path)
         self.mission_no += 1
-        self.event(f"mission {self.mission_no} from t_ns={t_ns}: {len(path.x)} waypoints, "
-                   f"{path.length:.3f} m; virtual target at s = {s:.3f} (nearest the vehicle)")
+        self.event(events.mission_taken(self.mission_no, t_ns, len(path.x), path.length, s))
         self.get_logger().info(f"mission {self.mission_no}: {len(path.x)} waypoints from "
                                f"t = {t_ns * 1e-9:.2f} s, virtual target at s = {s:.3f}")
 
