@@ -299,8 +299,17 @@ def test_realtime_mode_tracks_wall_clock(runner):
     assert abs(stamps[-1] - duration) <= 0.5, stamps[-1]
     assert abs(run_wall - duration) <= 0.5, f"{duration} s of sim time took {run_wall} s wall"
     assert sim_span >= duration - 0.5, f"recorder saw only {sim_span} s of the run"
-    assert abs(wall_span - sim_span) <= 0.5, (
-        f"sim time {sim_span:.3f} s advanced over {wall_span:.3f} s wall at rtf 1")
+    # A receipt is late, never early: the pacing a subscriber sees is the lower envelope of
+    # receipt - stamp, here its 10th percentile over the first and over the last 40 % of the
+    # states (a backlog while the recorder starts under load is late receipts, not pacing:
+    # fresh clone c13-4, the first states 0.77 s late). Between the windows' centres sim and
+    # wall time advance alike within 10 % (the 0.5 s over 5 s this test always allowed).
+    offset, w = log_t - stamps, int(0.4 * len(stamps))
+    separation = float(np.median(stamps[-w:]) - np.median(stamps[:w]))
+    drift = float(np.percentile(offset[-w:], 10) - np.percentile(offset[:w], 10))
+    assert separation >= 0.5 * duration and abs(drift) <= 0.1 * separation, (
+        f"receipts drifted {drift:+.3f} s from sim time over {separation:.3f} s at rtf 1 "
+        f"(first to last receipt: sim {sim_span:.3f} s over wall {wall_span:.3f} s)")
     assert np.all(np.diff(stamps) > 0)
     # The pacing is checked above on the sim's own log stamps (run_wall) and on the bag's
     # receive times; start-up and discovery depend on this machine's load, not on pacing,
