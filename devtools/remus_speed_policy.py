@@ -1,7 +1,7 @@
 """The REMUS 100 campaign's draws under an oracle speed policy: what following currents need.
 
 usage: .venv/bin/python devtools/remus_speed_policy.py [--seed S] [--trials N]
-           [--gain F ...] [--set NAME=VALUE ...] [--workers W] [--law robust]
+           [--gain F ...] [--bias B] [--set NAME=VALUE ...] [--workers W] [--law robust]
 
 For each trial of ``examples/remus/robustness.yaml`` (its own draw: coefficients, current,
 noise) runs the closed loop of auv-offline with ``guidance.U_d`` (and ``initial.u``) raised to
@@ -10,7 +10,8 @@ the vehicle; the path runs north), and prints the success rate against the REMUS
 per gain and per band of c. F = 0 is the campaign as it is (its rate equals auv-campaign's of
 the same seed); F = 1 holds the speed through the water at U_d in a following current; F > 1
 flies faster through the water than U_d. ``--set`` overrides a parameter of every trial (e.g.
-``guidance.delta_z=8``).
+``guidance.delta_z=8``); ``--bias B`` [m/s] gives the policy c + B instead of c (a current
+measured with a constant error).
 
 The policy reads the **true** current of the draw: no node measures it (the suite's DVL gives
 the speed over ground), so this is an upper bound on what a speed policy can give, not a
@@ -37,14 +38,15 @@ def along_path_current(cfg: dict) -> float:
     return float(cfg["current.speed"]) * math.cos(float(cfg["current.direction"]))
 
 
-def one_trial(args: tuple[Campaign, int, float, str, dict[str, float]]
+def one_trial(args: tuple[Campaign, int, float, float, str, dict[str, float]]
               ) -> tuple[int, float, bool]:
-    """(trial, along-path current, success) of trial k under gain F."""
-    camp, k, gain, law, sets = args
+    """(trial, along-path current, success) of trial k under gain F, the policy's current
+    off by ``bias`` [m/s]."""
+    camp, k, gain, bias, law, sets = args
     draw = camp.draw(k)
     cfg = {**trial_config(camp.base, draw), **sets}
     c = along_path_current(cfg)
-    cfg["guidance.U_d"] = float(cfg["guidance.U_d"]) + gain * max(0.0, c)
+    cfg["guidance.U_d"] = float(cfg["guidance.U_d"]) + gain * max(0.0, c + bias)
     cfg["initial.u"] = cfg["guidance.U_d"]
     metrics, t_end, ending = run_metrics(cfg, law)
     rec = trial_record(k, law, draw, metrics, t_end, ending, str(cfg["plant.model"]))
@@ -57,6 +59,7 @@ def main() -> int:
     ap.add_argument("--trials", type=int, default=1000)
     ap.add_argument("--gain", type=float, nargs="+", default=[0.0, 1.0, 2.0, 3.0])
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--bias", type=float, default=0.0, help="m/s, the policy's current error")
     ap.add_argument("--law", default="robust")
     ap.add_argument("--set", nargs="+", default=[], metavar="NAME=VALUE")
     a = ap.parse_args()
@@ -67,10 +70,11 @@ def main() -> int:
             ap.error(f"--set {item}: no parameter {name!r}")
         sets[name] = float(value)
     camp = load_campaign(CAMPAIGN, trials=a.trials, seed=a.seed)
-    print(f"{CAMPAIGN.name}, seed {camp.seed}, {a.trials} trials, law {a.law}, set {sets}")
+    print(f"{CAMPAIGN.name}, seed {camp.seed}, {a.trials} trials, law {a.law}, set {sets}, "
+          f"bias {a.bias:g} m/s")
     with ProcessPoolExecutor(a.workers) as pool:
         for gain in a.gain:
-            jobs = [(camp, k, gain, a.law, sets) for k in range(a.trials)]
+            jobs = [(camp, k, gain, a.bias, a.law, sets) for k in range(a.trials)]
             res = list(pool.map(one_trial, jobs, chunksize=20))
             ok = sum(r[2] for r in res)
             bands = []
