@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Mapping, NamedTuple, Protocol, Sequence
+from typing import Callable, Mapping, NamedTuple, Protocol, Sequence
 
 import numpy as np
 
@@ -290,9 +290,7 @@ class WaypointPath:
         object.__setattr__(self, "z", tuple(float(v) for v in self.z))
         segs = waypoint_segments(self.x, self.z, float(self.radius))
         object.__setattr__(self, "segments", segs)
-        table = np.array(segs, dtype=float)
-        table.flags.writeable = False
-        object.__setattr__(self, "table", table)
+        object.__setattr__(self, "table", segment_table(segs))
 
     @property
     def length(self) -> float:
@@ -304,6 +302,13 @@ class WaypointPath:
 
     def params(self) -> PathParams:
         return PathParams(WAYPOINTS, 0.0, 0.0, 0.0, 0.0, self.table, self.length)
+
+
+def segment_table(segments: Sequence[tuple[float, ...]]) -> np.ndarray:
+    """The segments of a waypoint path as a read-only float table, a row each."""
+    table = np.array(segments, dtype=float)
+    table.flags.writeable = False
+    return table
 
 
 def path_end(path: Path) -> float:
@@ -331,14 +336,20 @@ def nearest_s(path: Path, x: float, z: float, s_lo: float, s_hi: float,
         p = path.point(s)
         return (p.x_F - x) ** 2 + (p.z_F - z) ** 2
 
+    return grid_minimum(d2, s_lo, s_hi, step)
+
+
+def grid_minimum(f: Callable[[float], float], s_lo: float, s_hi: float, step: float) -> float:
+    """The s in [s_lo, s_hi] minimising ``f``: the best point of a grid of about ``step``,
+    refined by golden-section search between its neighbours."""
     n = max(2, int((s_hi - s_lo) / step) + 1)
     grid = [s_lo + (s_hi - s_lo) * i / (n - 1) for i in range(n)]
-    best = min(range(n), key=lambda i: d2(grid[i]))
+    best = min(range(n), key=lambda i: f(grid[i]))
     a, b = grid[max(best - 1, 0)], grid[min(best + 1, n - 1)]
     ratio = (math.sqrt(5.0) - 1.0) / 2.0
     for _ in range(40):
         c, d = b - ratio * (b - a), a + ratio * (b - a)
-        if d2(c) < d2(d):
+        if f(c) < f(d):
             b = d
         else:
             a = c

@@ -26,7 +26,7 @@ import numpy as np
 
 from auv_common.config import ConfigError
 from auv_common.numerics import sinc
-from auv_common.paths import Path, PathPoint, path_end, segment_index
+from auv_common.paths import Path, PathPoint, grid_minimum, path_end, segment_index, segment_table
 
 KAPPA_MIN = 1e-12  # 1/m: below it the path counts as straight (tau = 0, no binormal)
 SIN_MIN = 1e-12  # legs whose directions' cross product is below it are collinear
@@ -317,9 +317,7 @@ class WaypointPath3:
             object.__setattr__(self, name, tuple(float(v) for v in getattr(self, name)))
         segs = waypoint_segments3(self.x, self.y, self.z, float(self.radius))
         object.__setattr__(self, "segments", segs)
-        table = np.array(segs, dtype=float)
-        table.flags.writeable = False
-        object.__setattr__(self, "table", table)
+        object.__setattr__(self, "table", segment_table(segs))
 
     @property
     def length(self) -> float:
@@ -482,15 +480,4 @@ def nearest_s3(path: Path3, x: float, y: float, z: float, s_lo: float, s_hi: flo
         dx, dy, dz = p.x_F - x, p.y_F - y, p.z_F - z
         return dx * dx + dy * dy + dz * dz
 
-    n = max(2, int((s_hi - s_lo) / step) + 1)
-    grid = [s_lo + (s_hi - s_lo) * i / (n - 1) for i in range(n)]
-    best = min(range(n), key=lambda i: d2(grid[i]))
-    a, b = grid[max(best - 1, 0)], grid[min(best + 1, n - 1)]
-    ratio = (math.sqrt(5.0) - 1.0) / 2.0
-    for _ in range(40):
-        c, d = b - ratio * (b - a), a + ratio * (b - a)
-        if d2(c) < d2(d):
-            b = d
-        else:
-            a = c
-    return 0.5 * (a + b)
+    return grid_minimum(d2, s_lo, s_hi, step)
