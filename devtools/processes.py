@@ -17,6 +17,10 @@ Lessons kept here so that no caller has to learn them again:
 - With ``AUV_EXIT_LOG=FILE`` set, :meth:`ProcessRunner.close` appends how each process ended
   (rc, killed, seconds from its signal or last log line to its reap): the flake finder's
   worst exit time.
+- Every child runs under the suite's Fast DDS profile (unless the caller's environment names
+  another), as the nodes do: a probe or injector on Fast DDS's defaults announces itself every
+  3 s, so a sim that lost its first reply (docs/reliability.md #37) and lived under 3 s never
+  met it (fresh clone s14-5: the injector waited for the sim's final status for ever).
 - Windows come from what was observed: :meth:`Proc.log_time` reads the wall stamps a node
   wrote in its own log lines, :data:`PROBE_SRC` reports the sim time a subscriber saw, and a
   hung process is asked for its stacks (:meth:`ProcessRunner.dump_stacks`) before it is killed.
@@ -37,6 +41,8 @@ import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
+
+from auv_common.fastdds import use_suite_profile
 
 ROOT = Path(__file__).resolve().parents[1]
 VENV_BIN = ROOT / ".venv" / "bin"
@@ -326,6 +332,7 @@ class ProcessRunner:
         self.log_dir = self.workdir / "ros_log"
         self.log_dir.mkdir(exist_ok=True)
         env = dict(os.environ)  # one venv for the caller and the nodes: keep bootstrap vars
+        use_suite_profile(env)  # for the scripts a test starts too, not only the nodes
         env.update({"ROS_DOMAIN_ID": str(self.domain), "ROS_LOG_DIR": str(self.log_dir),
                     TAG_VAR: self.tag, "PYTHONUNBUFFERED": "1",
                     "RCUTILS_COLORIZED_OUTPUT": "0"})

@@ -4,6 +4,7 @@ the participant listener: a node whose listener is detached stops learning of ne
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -81,6 +82,21 @@ def test_suite_profile_respects_the_users_choice(tmp_path: Path) -> None:
     mine = tmp_path / "mine.xml"
     env = {PROFILE_ENV: str(mine)}
     assert "the user's" in use_suite_profile(env) and env[PROFILE_ENV] == str(mine)
+    env = {PROFILE_ENV: str(PROFILE)}  # a parent set it: the run scripts, the tests' runner
+    assert use_suite_profile(env) == f"{PROFILE_ENV}={PROFILE}"
+
+
+@pytest.mark.processes
+def test_every_process_a_runner_starts_gets_the_suite_profile(tmp_path: Path) -> None:
+    """Scripts a test starts (probes, injectors) discover like the nodes: the suite's profile
+    (announcements every 0.5 s, not Fast DDS's 3 s) unless the caller's environment names one."""
+    from auv_common.fastdds import PROFILE, PROFILE_ENV
+
+    want = os.environ.get(PROFILE_ENV) or str(PROFILE)
+    with ProcessRunner(tmp_path / "dds") as runner:
+        p = runner.start("env", [PYTHON, "-c", f"import os; print(os.environ[{PROFILE_ENV!r}])"])
+        assert runner.wait(p, 60.0) and p.returncode == 0, runner.logs()
+    assert p.stdout().strip() == want
 
 
 ACK = r'''

@@ -50,6 +50,8 @@ def use_suite_profile(environ: MutableMapping[str, str]) -> str:
     Call before the first participant exists (Fast DDS reads the variable then).
     """
     chosen = environ.get(PROFILE_ENV)
+    if chosen == str(PROFILE):  # set by a parent (the run scripts' or the tests' runner)
+        return f"{PROFILE_ENV}={PROFILE}"
     if chosen:
         return (f"{PROFILE_ENV}={chosen} (the user's; the suite's writer heartbeat and "
                 "announcement period are not set)")
