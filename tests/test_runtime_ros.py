@@ -233,16 +233,17 @@ def test_a_mission_sent_mid_run_is_followed_to_mission_complete(runner, tmp_path
     status = [m.data for _, m in msgs[ros_io.TOPIC_STATUS]]
     assert status[-1].startswith("done: mission complete at waypoint 3 at t = "), status
     lines = [m.data for _, m in msgs[ros_io.TOPIC_EVENTS]]
-    taken = [x for x in lines if x.startswith("los_guidance_node: mission 1 from t_ns=")]
-    assert len(taken) == 1, lines
+    taken = [t for t in map(events.parse_mission_taken, lines) if t is not None]
+    assert [(t.node, t.no) for t in taken] == [("los_guidance_node", 1)], lines
     rejected = [x for x in lines if "mission rejected" in x]
     assert len(rejected) == 3, lines
     assert "waypoint 1" in rejected[0] and "radius" in rejected[0], rejected
     assert "poses: the path is empty" in rejected[1], rejected
     assert "header.frame_id 'odom'" in rejected[2], rejected
     assert all("the current path is kept" in x for x in rejected)
-    t_mission = int(taken[0].split("t_ns=")[1].split(":")[0])
+    t_mission = taken[0].t_ns
     path = WaypointPath(xs, zs, 10.0)
+    assert taken[0].describes(len(xs), path.length), taken
     progress = sorted(_by_stamp(msgs, ros_io.TOPIC_PROGRESS).items())
     before = [p.vector for t, p in progress if t < t_mission]
     after = [(t, p.vector) for t, p in progress if t >= t_mission]

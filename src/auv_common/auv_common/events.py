@@ -64,6 +64,11 @@ class MissionTaken(NamedTuple):
     waypoints: int
     length: float  # m, to the millimetre as written
 
+    def describes(self, waypoints: int, length: float) -> bool:
+        """Whether a path of ``waypoints`` and ``length`` [m] is the one this line reports
+        (its length as :func:`mission_taken` writes it)."""
+        return waypoints == self.waypoints and f"{length:.3f}" == f"{self.length:.3f}"
+
 
 def parse_mission_taken(text: str) -> MissionTaken | None:
     """The mission a :func:`mission_taken` line (as received) reports; None for others."""

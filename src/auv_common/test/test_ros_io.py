@@ -58,6 +58,9 @@ def test_a_mission_line_is_read_back_as_written():
     assert events.parse_mission_taken(text) == events.MissionTaken(
         "los_guidance_node", 2, 2_010_000_000, 4, 56.416)
     assert events.parse_mission_taken("los_guidance_node: mission rejected (0 poses)") is None
+    taken = events.parse_mission_taken(text)
+    assert taken.describes(4, 56.41649) and not taken.describes(4, 56.4175)
+    assert not taken.describes(5, 56.41649)
 
 
 def test_a_mission_message_becomes_the_path_the_guidance_follows():

@@ -93,8 +93,8 @@ class SceneNode(SuiteNode):
                 self.taken.append(taken)
         while self.taken:  # in order; one whose mission has not arrived yet waits for it
             taken = self.taken[0]
-            path = next((p for p in reversed(self.missions) if len(p.x) == taken.waypoints
-                         and abs(p.length - taken.length) < 5e-4), None)
+            path = next((p for p in reversed(self.missions)
+                         if taken.describes(len(p.x), p.length)), None)
             if path is None:
                 return
             self.taken.pop(0)
