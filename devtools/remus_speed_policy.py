@@ -63,13 +63,13 @@ def main() -> int:
     ap.add_argument("--law", default="robust")
     ap.add_argument("--set", nargs="+", default=[], metavar="NAME=VALUE")
     a = ap.parse_args()
+    camp = load_campaign(CAMPAIGN, trials=a.trials, seed=a.seed)
     sets = {}
     for item in a.set:
         name, _, value = item.partition("=")
-        if name not in load_campaign(CAMPAIGN, trials=1).base:
+        if name not in camp.base:
             ap.error(f"--set {item}: no parameter {name!r}")
         sets[name] = float(value)
-    camp = load_campaign(CAMPAIGN, trials=a.trials, seed=a.seed)
     print(f"{CAMPAIGN.name}, seed {camp.seed}, {a.trials} trials, law {a.law}, set {sets}, "
           f"bias {a.bias:g} m/s")
     with ProcessPoolExecutor(a.workers) as pool:
