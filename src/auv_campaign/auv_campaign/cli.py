@@ -22,11 +22,10 @@ from pathlib import Path
 from typing import Any
 
 from auv_campaign import report
-from auv_campaign.runner import MAX_CHUNK, auto_chunk_size, execute, plan_chunks
-from auv_campaign.sampling import LAW_SETS, Campaign, load_campaign
+from auv_campaign.runner import MAX_CHUNK, auto_chunk_size, execute, plan_chunks, trial_record
+from auv_campaign.sampling import Campaign, load_campaign
+from auv_campaign.scoring import ALL_LAW_SETS, scoring
 from auv_common.config import ConfigError
-from auv_evaluation.closed_loop import run_metrics
-from auv_evaluation.vehicles import failures
 
 
 def _machine() -> str:
@@ -42,11 +41,14 @@ def _machine() -> str:
 
 
 def offline_command(campaign: Campaign, trial: int, law: str) -> str:
-    """The equivalent ``auv-offline`` command line (base file + every override)."""
+    """The equivalent ``auv-offline`` (``auv-mission3d`` for a 3-D mission) command line:
+    base file + every override."""
     draw = campaign.draw(trial)
     sets = dict(campaign.overrides)
     sets.update(draw)
-    args = ["auv-offline", "--config", campaign.base_path, "--law", law]
+    tool = scoring(campaign.base).tool
+    args = [tool, *(["--config"] if tool == "auv-offline" else []), campaign.base_path,
+            "--law", law]
     for k, v in sets.items():
         args += ["--set", f"{k}={v!r}" if isinstance(v, float) else f"{k}={v}"]
     return shlex.join(args)
@@ -55,12 +57,11 @@ def offline_command(campaign: Campaign, trial: int, law: str) -> str:
 def rerun_trial(campaign: Campaign, trial: int) -> list[dict[str, Any]]:
     """Trial ``trial``'s draw under each law of the campaign, with the scalar loop."""
     cfg = campaign.config(trial)
+    sc = scoring(cfg)
     out = []
     for law in campaign.laws:
-        m, t_end, ending = run_metrics(cfg, law)
-        m["spec_failures"] = failures(m, str(cfg["plant.model"]))
-        if ending == "diverged":
-            m["spec_failures"].insert(0, f"diverged at t = {t_end:.2f} s")
+        m, t_end, ending = sc.run(cfg, law)
+        m["spec_failures"] = trial_record(trial, law, {}, m, t_end, ending, sc)["spec_failures"]
         out.append({"trial": trial, "law": law, "metrics": m,
                     "draw": campaign.draw(trial),
                     "auv_offline": offline_command(campaign, trial, law)})
@@ -74,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("campaign", type=Path, help="campaign YAML file")
     ap.add_argument("--trials", type=int, default=None, help="override the number of trials")
     ap.add_argument("--seed", type=int, default=None, help="override the campaign seed")
-    ap.add_argument("--law", choices=tuple(LAW_SETS), default=None, help="override the law(s)")
+    ap.add_argument("--law", choices=ALL_LAW_SETS, default=None, help="override the law(s)")
     ap.add_argument("--duration", type=float, default=None, help="override scenario.duration")
     ap.add_argument("--t-ss", type=float, default=None,
                     help="override scenario.t_ss, the start of the steady-state window")
@@ -112,14 +113,15 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"auv-campaign: {exc}", file=sys.stderr)
         return 2
-    steps = round(campaign.base["scenario.duration"] / campaign.base["sim.dt"])
+    dt = float(campaign.base["sim.dt"])
+    steps = sum(round(float(r["t_end"]) / dt) for r in records)  # a mission ends early
     where = (f"Dask scheduler {args.scheduler}" if args.scheduler else
              "1 process" if args.workers == 1 else f"{args.workers} local processes")
     stamp = _dt.datetime.now()
     info = {"command": shlex.join(["auv-campaign", *argv]), "date": stamp.isoformat(" ", "seconds"),
             "machine": _machine(), "wall_s": wall, "where": where,
             "chunk_size": chunk, "runs": len(records),
-            "us_per_trial_step": 1e6 * wall / max(1, len(records) * steps)}
+            "us_per_trial_step": 1e6 * wall / max(1, steps)}
     out = args.out or Path("runs") / f"campaign-{campaign.name}-{stamp:%Y%m%d-%H%M%S}"
     out.mkdir(parents=True, exist_ok=True)
     summ = report.summary(campaign, records)

@@ -1,10 +1,11 @@
 """Campaign report: campaign.json (per trial), campaign.md (rates, percentiles, worst trials), PNGs.
 
-Success of a trial = its vehicle's bounds all met (and no divergence): the paper's
-(:data:`auv_evaluation.metrics.PAPER_BOUNDS`, docs/paper_notes.md) or the REMUS 100's
-(:data:`auv_evaluation.metrics.REMUS_BOUNDS`, docs/remus100.md). The most influential
+Success of a trial = the bounds of its scoring (auv_campaign.scoring) all met, no divergence,
+and for a 3-D mission its end reached: the paper's (:data:`auv_evaluation.metrics.PAPER_BOUNDS`,
+docs/paper_notes.md), the REMUS 100's (:data:`auv_evaluation.metrics.REMUS_BOUNDS`,
+docs/remus100.md) or a 3-D mission's per-leg targets (docs/guidance3d.md). The most influential
 parameter of a law is the sampled parameter with the largest |Spearman rank correlation| with
-s_e_max_ss over that law's trials.
+the scoring's primary metric (s_e_max_ss, max_cross_track) over that law's trials.
 """
 
 from __future__ import annotations
@@ -21,22 +22,15 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from auv_campaign.sampling import Campaign
-from auv_evaluation.metrics import METRIC_ARRAYS
-from auv_evaluation.vehicles import Vehicle, meets, vehicle
+from auv_campaign.scoring import Scoring, scoring
+from auv_evaluation.vehicles import meets
 
 Record = Mapping[str, Any]
 
 PERCENTILES = (5, 25, 50, 75, 95, 99)
-BOUND_LABELS = {"s_e_max_ss": "s_e < 0.05 m", "nu_e_max_ss": "\\|ν_e\\| < 0.01 rad",
-                "U_e_max_ss": "\\|U_e\\| < 0.05 m/s", "final_depth_error": "final depth < 0.05 m",
-                "stern_plane_at_limit_fraction": "stern plane never at its limit",
-                "delta_s_rate_median_of_limit": "median stern-plane rate ≤ 20 % of its limit"}
-PCT_METRICS = (("s_e_max_ss", "max s_e, t ≥ t_ss [m]"),
-               ("tv_tau_u_ss", "total variation rate of τ_u, t ≥ t_ss [N/s]"),
-               ("tv_tau_q_ss", "total variation rate of τ_q, t ≥ t_ss [N·m/s]"))
-COLORS = {"smc": "tab:red", "fsmc": "tab:blue", "smc_bl": "tab:green"}
+COLORS = {"smc": "tab:red", "fsmc": "tab:blue", "smc_bl": "tab:green", "robust": "tab:purple",
+          "pid_los": "tab:orange"}
 RC = {"font.size": 10, "axes.titlesize": 10, "axes.labelsize": 10, "legend.fontsize": 9}
-FIGURES = ("hist_s_e_max_ss.png", "hist_chattering.png", "scatter_s_e_max_ss.png")
 
 
 def _finite(v: Any) -> Any:
@@ -45,13 +39,21 @@ def _finite(v: Any) -> Any:
     return v
 
 
-def _json_record(r: Record) -> dict[str, Any]:
-    """A record for JSON: non-finite metrics (a run that ended before t_ss) as null (a draw
-    is validated, so finite)."""
+def _json_record(r: Record, sc: Scoring) -> dict[str, Any]:
+    """A record for JSON: non-finite metrics (a run that ended before t_ss, a mission that
+    scored no leg) as null (a draw is validated, so finite)."""
     out = dict(r)
-    for k in METRIC_ARRAYS:
+    for k in sc.metrics:
         out[k] = _finite(out[k])
     return out
+
+
+def figure_names(sc: Scoring) -> tuple[str, str, str]:
+    """The report's PNGs: the primary metric's histogram, the other percentile metrics'
+    histograms, the primary metric against the most influential parameter."""
+    key = sc.primary[0]
+    return (f"hist_{key}.png", "hist_chattering.png" if sc.kind == "2d" else "hist_more.png",
+            f"scatter_{key}.png")
 
 
 def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -95,23 +97,23 @@ def by_law(records: Sequence[Record]) -> dict[str, list[Record]]:
     return out
 
 
-LOST_NU_E = 0.5  # rad: max |nu_e| after t_ss beyond this = lost control (pitched away, tumbling)
-
-
-def failure_mode(r: Record) -> str | None:
-    """None (success), 'diverged', 'lost control' or 'tracks, misses a bound'."""
+def failure_mode(r: Record, sc: Scoring) -> str | None:
+    """None (success), 'diverged', 'lost control' (the scoring's lost metric at or beyond its
+    limit, or a mission not ended) or 'tracks, misses a bound'."""
     if r["success"]:
         return None
     if r["diverged"]:
         return "diverged"
-    if not float(r["nu_e_max_ss"]) < LOST_NU_E:
+    key, limit, _ = sc.lost
+    if not float(r[key]) < limit or (sc.must_complete and any(
+            f.startswith("mission not ended") for f in r["spec_failures"])):
         return "lost control"
     return "tracks, misses a bound"
 
 
-def spec(campaign: Campaign) -> Vehicle:
-    """The campaign's vehicle: its bounds, how they are met and what they are called."""
-    return vehicle(str(campaign.base["plant.model"]))
+def spec(campaign: Campaign) -> Scoring:
+    """The campaign's scoring: its bounds, how they are met and what they are called."""
+    return scoring(campaign.base)
 
 
 def summary(campaign: Campaign, records: Sequence[Record]) -> dict[str, Any]:
@@ -123,7 +125,7 @@ def summary(campaign: Campaign, records: Sequence[Record]) -> dict[str, Any]:
         n = len(recs)
         k = sum(bool(r["success"]) for r in recs)
         lo, hi = wilson(k, n)
-        se = np.array([r["s_e_max_ss"] for r in recs], float)
+        se = np.array([r[v.primary[0]] for r in recs], float)
         sens = {p: spearman(np.array([r["draw"][p] for r in recs]), se) for p in names}
         out[law] = {
             "trials": n, "successes": k, "success_rate": k / n if n else 0.0,
@@ -132,18 +134,18 @@ def summary(campaign: Campaign, records: Sequence[Record]) -> dict[str, Any]:
                                                   for r in recs]))
                                 for b, lim in v.bounds.items()},
             "diverged": int(sum(bool(r["diverged"]) for r in recs)),
-            "failure_modes": {mode: sum(failure_mode(r) == mode for r in recs)
+            "failure_modes": {mode: sum(failure_mode(r, v) == mode for r in recs)
                               for mode in ("diverged", "lost control",
                                            "tracks, misses a bound")},
             "saturated_fraction_median_of_lost": float(np.median(
-                [r["saturated_fraction"] for r in recs if failure_mode(r) == "lost control"]
+                [r[v.saturation] for r in recs if failure_mode(r, v) == "lost control"]
                 or [0.0])),
             "percentiles": {m: {f"p{p}": float(v) for p, v in zip(
                 PERCENTILES, np.percentile(np.array([r[m] for r in recs], float),
                                            PERCENTILES))}
                             | {"max": float(np.max([r[m] for r in recs]))}
-                            for m, _ in PCT_METRICS},
-            "spearman_s_e_max_ss": dict(sorted(sens.items(), key=lambda kv: -abs(kv[1]))),
+                            for m, _ in v.percentiles},
+            f"spearman_{v.primary[0]}": dict(sorted(sens.items(), key=lambda kv: -abs(kv[1]))),
         }
     return out
 
@@ -209,7 +211,7 @@ def write_json(path: Path, campaign: Campaign, records: Sequence[Record],
                      "notes": list(campaign.notes)},
         "run": dict(info),
         "summary": summ,
-        "trials": [_json_record(r) for r in records],
+        "trials": [_json_record(r, v) for r in records],
     }
     path.write_text(json.dumps(doc, allow_nan=False) + "\n")  # compact: the C encoder
 
@@ -220,15 +222,16 @@ def _fmt(v: float) -> str:
     return f"{v:.3g}"
 
 
-def bound_label(name: str, inclusive: bool) -> str:
+def bound_label(name: str, sc: Scoring) -> str:
     """A bound's column label, with ≤ where it is met at the bound."""
-    return BOUND_LABELS[name].replace(" < ", " ≤ ") if inclusive else BOUND_LABELS[name]
+    label = sc.bound_labels[name]
+    return label.replace(" < ", " ≤ ") if sc.inclusive else label
 
 
-def headline_table(summ: Mapping[str, Any], v: Vehicle) -> list[str]:
+def headline_table(summ: Mapping[str, Any], v: Scoring) -> list[str]:
     """Markdown rows: success rate of each law against the vehicle's bounds."""
     rows = [f"| law | trials | success (all {v.bounds_name}) | 95 % CI | "
-            + " | ".join(bound_label(b, v.inclusive) for b in v.bounds) + " | diverged |",
+            + " | ".join(bound_label(b, v) for b in v.bounds) + " | diverged |",
             "|:---|---:|---:|:---:|" + "---:|" * len(v.bounds) + "---:|"]
     for law, s in summ.items():
         lo, hi = s["success_ci95"]
@@ -255,13 +258,15 @@ def write_markdown(path: Path, campaign: Campaign, records: Sequence[Record],
           f"({info['us_per_trial_step']:.3f} µs per trial-step).", "",
           *(f"**Note:** {note}." for note in campaign.notes), *([""] if campaign.notes else []),
           f"## Success rate against {v.bounds_name}", "",
-          f"A trial succeeds when every bound holds after t_ss = "
-          f"{campaign.base['scenario.t_ss']:g} s (and the state stays finite).", ""]
+          (f"A trial succeeds when every bound holds after t_ss = "
+           f"{campaign.base['scenario.t_ss']:g} s (and the state stays finite)." if v.kind == "2d"
+           else f"A trial succeeds when every bound holds on every straight leg from "
+           f"{campaign.base['mission3d.leg_settle']:g} s after its turn, the state stays "
+           "finite and the mission reaches its end."), ""]
     L += headline_table(summ, v)
-    L += ["", f"Failure modes: *lost control* = max \\|ν_e\\| after t_ss ≥ {LOST_NU_E} rad "
-          "(the vehicle pitched away from the path or tumbled); *tracks, misses a bound* = "
+    L += ["", f"Failure modes: *lost control* = {v.lost[2]}; *tracks, misses a bound* = "
           f"follows the path but misses one of {v.bounds_name}.", "",
-          "| law | diverged | lost control (median saturated share) | tracks, misses a bound |",
+          f"| law | diverged | lost control (median {v.saturation}) | tracks, misses a bound |",
           "|:---|---:|---:|---:|"]
     for law, s in summ.items():
         fm = s["failure_modes"]
@@ -275,7 +280,7 @@ def write_markdown(path: Path, campaign: Campaign, records: Sequence[Record],
         L += ["", "Fixed overrides: " + ", ".join(f"`{k}` = {v!r}"
                                                   for k, v in campaign.overrides.items()) + "."]
     L += ["", "## Percentiles", ""]
-    for m, label in PCT_METRICS:
+    for m, label in v.percentiles:
         L += [f"**{label}**", "", "| law | " + " | ".join(f"p{p}" for p in PERCENTILES)
               + " | max |", "|:---|" + "---:|" * (len(PERCENTILES) + 1)]
         for law in laws:
@@ -284,30 +289,31 @@ def write_markdown(path: Path, campaign: Campaign, records: Sequence[Record],
                      + f" | {_fmt(pc['max'])} |")
         L.append("")
     L += ["## Sensitivity", "",
-          "Spearman rank correlation of each sampled parameter with max s_e (t ≥ t_ss); "
+          f"Spearman rank correlation of each sampled parameter with {v.primary[1]}; "
           "the eight largest in magnitude.", "",
           "| parameter | " + " | ".join(f"ρ ({law.upper()})" for law in laws) + " |",
           "|:---|" + "---:|" * len(laws)]
+    rho = f"spearman_{v.primary[0]}"
     names = sorted(campaign.random_names, key=lambda p: -max(
-        abs(summ[law]["spearman_s_e_max_ss"].get(p, 0.0)) for law in laws))
+        abs(summ[law][rho].get(p, 0.0)) for law in laws))
     for p in names[:8]:
-        L.append(f"| `{p}` | " + " | ".join(f"{summ[law]['spearman_s_e_max_ss'][p]:+.3f}"
-                                             for law in laws) + " |")
+        L.append(f"| `{p}` | " + " | ".join(f"{summ[law][rho][p]:+.3f}" for law in laws)
+                 + " |")
     L += ["", "## Worst trials", "",
           f"Ranked by the largest metric / bound ratio over {v.bounds_name} "
           f"({'> 1' if v.inclusive else '≥ 1'} fails). "
-          "Each command re-runs the draw with the scalar loop (`auv-offline`'s) and prints its "
+          f"Each command re-runs the draw with the loop of `{v.tool}` and prints its "
           "metrics; the full draws are in `campaign.json`.", ""]
     for law, recs in by_law(records).items():
         worst = sorted(recs, key=lambda r: (-severity(r, v.bounds), r["trial"]))[:10]
         L += [f"### {law.upper()}", "",
-              "| trial | worst ratio | max s_e [m] | max \\|ν_e\\| [rad] | max \\|U_e\\| [m/s] "
-              "| final depth err [m] | largest deviations of the draw | reproduce |",
-              "|---:|---:|---:|---:|---:|---:|:---|:---|"]
+              "| trial | worst ratio | " + " | ".join(lab for _, lab in v.worst_columns)
+              + " | largest deviations of the draw | reproduce |",
+              "|---:|---:|" + "---:|" * len(v.worst_columns) + ":---|:---|"]
         for r in worst:
-            L.append(f"| {r['trial']} | {_fmt(severity(r, v.bounds))} | {_fmt(r['s_e_max_ss'])} | "
-                     f"{_fmt(r['nu_e_max_ss'])} | {_fmt(r['U_e_max_ss'])} | "
-                     f"{_fmt(r['final_depth_error'])} | {_draw_text(campaign, r['draw'], 4)} | "
+            L.append(f"| {r['trial']} | {_fmt(severity(r, v.bounds))} | "
+                     + " | ".join(_fmt(r[key]) for key, _ in v.worst_columns)
+                     + f" | {_draw_text(campaign, r['draw'], 4)} | "
                      f"`{reproduce_command(campaign, r['trial'], law)}` |")
         L.append("")
         L += ["<details><summary>full draws of these trials</summary>", ""]
@@ -346,32 +352,37 @@ def _metric(recs: Sequence[Record], key: str) -> np.ndarray:
 
 def write_figures(out: Path, campaign: Campaign, records: Sequence[Record],
                   summ: Mapping[str, Any]) -> list[str]:
-    """Histograms of s_e_max_ss and of the chattering figures; s_e_max_ss vs the top parameter."""
+    """Histograms of the primary metric and of the other percentile metrics (the
+    chattering figures in 2-D); the primary metric vs the most influential parameter."""
     groups = by_law(records)
     veh = spec(campaign)
-    s_e_bound = veh.bounds["s_e_max_ss"]
+    names = figure_names(veh)
+    key0, label0 = veh.primary
+    bound = veh.bounds[key0]
+    axis0 = label0.replace(" [m]", "")
     with rc_context(RC):
         fig = _canvas((7.5, 4.5))
         ax = fig.add_subplot()
-        vals = {law: _metric(recs, "s_e_max_ss") for law, recs in groups.items()}
+        vals = {law: _metric(recs, key0) for law, recs in groups.items()}
         bins = _log_bins(list(vals.values()))
         for law, v in vals.items():
             rate = 100 * summ[law]["success_rate"]
             ax.hist(v, bins=bins, histtype="stepfilled", alpha=0.45,
                     color=COLORS.get(law, "tab:gray"), edgecolor=COLORS.get(law, "tab:gray"),
                     label=f"{law.upper()} (success {rate:.1f} %)")
-        ax.axvline(s_e_bound, color="k", ls="--", lw=1, label=f"the bound {s_e_bound:g} m")
+        ax.axvline(bound, color="k", ls="--", lw=1, label=f"the bound {bound:g} m")
         ax.set_xscale("log")
-        ax.set_xlabel("max s_e after t_ss [m] (log scale)")
+        ax.set_xlabel(f"{label0} (log scale)")
         ax.set_ylabel("trials")
-        ax.set_title(f"{campaign.name}: steady-state path error, {campaign.n_trials} draws")
+        ax.set_title(f"{campaign.name}: {axis0}, {campaign.n_trials} draws")
         ax.legend()
         fig.tight_layout()
-        fig.savefig(out / FIGURES[0])
+        fig.savefig(out / names[0])
 
-        fig = _canvas((10.0, 4.2))
-        for j, (key, label) in enumerate(PCT_METRICS[1:]):
-            ax = fig.add_subplot(1, 2, j + 1)
+        more = veh.percentiles[1:]
+        fig = _canvas((5.0 * len(more), 4.2))
+        for j, (key, label) in enumerate(more):
+            ax = fig.add_subplot(1, len(more), j + 1)
             vals = {law: _metric(recs, key) for law, recs in groups.items()}
             bins = _log_bins(list(vals.values()))
             for law, v in vals.items():
@@ -382,29 +393,31 @@ def write_figures(out: Path, campaign: Campaign, records: Sequence[Record],
             ax.set_xlabel(label.replace(", t ≥ t_ss", "") + " (log)")
             ax.set_ylabel("trials")
             ax.legend()
-        fig.suptitle("Chattering after t_ss: total variation per second of the inputs")
+        fig.suptitle("Chattering after t_ss: total variation per second of the inputs"
+                     if veh.kind == "2d" else "Depth error and fin angles on the legs")
         fig.tight_layout()
-        fig.savefig(out / FIGURES[1])
+        fig.savefig(out / names[1])
 
         fig = _canvas((5.0 * max(1, len(groups)), 4.3))
         for j, (law, recs) in enumerate(groups.items()):
             ax = fig.add_subplot(1, len(groups), j + 1)
-            sens = summ[law]["spearman_s_e_max_ss"]
+            sens = summ[law][f"spearman_{key0}"]
             if not sens:
                 continue
             p = next(iter(sens))
             x = np.array([r["draw"][p] for r in recs], float)
-            y = _metric(recs, "s_e_max_ss")
+            y = _metric(recs, key0)
             ok = np.array([bool(r["success"]) for r in recs])
             ax.scatter(x[ok], y[ok], s=6, color=COLORS.get(law, "tab:gray"), alpha=0.6,
                        label=f"meets {veh.bounds_name}")
             ax.scatter(x[~ok], y[~ok], s=10, color="k", marker="x", alpha=0.7, label="fails")
-            ax.axhline(s_e_bound, color="k", ls="--", lw=1)
+            ax.axhline(bound, color="k", ls="--", lw=1)
             ax.set_yscale("log")
             ax.set_xlabel(f"{p} (Spearman ρ = {sens[p]:+.2f})")
-            ax.set_ylabel("max s_e after t_ss [m]")
-            ax.set_title(f"{law.upper()}: s_e vs its most influential parameter")
+            ax.set_ylabel(label0)
+            ax.set_title(f"{law.upper()}: {axis0.split(',')[0]} vs its most influential "
+                         "parameter")
             ax.legend(loc="best")
         fig.tight_layout()
-        fig.savefig(out / FIGURES[2])
-    return list(FIGURES)
+        fig.savefig(out / names[2])
+    return list(names)

@@ -2,7 +2,8 @@
 
 A chunk is (laws, trial indices, their draws, the base config); :func:`run_chunk` builds each
 trial's config once and runs it under every law with the one closed loop of auv-offline
-(auv_evaluation.closed_loop, compiled). Every trial's result depends only on its own config,
+(auv_evaluation.closed_loop, compiled), or of auv-mission3d for a 3-D mission
+(auv_campaign.scoring). Every trial's result depends only on its own config,
 so results are identical for any split.
 """
 
@@ -18,10 +19,10 @@ from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Sequence, TextIO
 
 from auv_campaign.sampling import Campaign, CampaignError, trial_config
+from auv_campaign.scoring import Scoring, scoring
 from auv_common.config import ConfigError
-from auv_evaluation.closed_loop import run_metrics
-from auv_evaluation.metrics import METRIC_ARRAYS
-from auv_evaluation.vehicles import failures, vehicle
+from auv_evaluation.closed_loop import COMPLETE, DIVERGED, ENDINGS
+from auv_evaluation.metrics import spec_failures
 
 MAX_CHUNK = 500  # trials per chunk: small enough to spread over the workers and report often
 
@@ -42,19 +43,23 @@ class Chunk:
 
 
 def trial_record(trial: int, law: str, draw: dict[str, float], metrics: dict[str, Any],
-                 t_end: float, ending: str, model: str = "paper") -> dict[str, Any]:
+                 t_end: float, ending: str, sc: Scoring | None = None) -> dict[str, Any]:
     """One trial's record: its metrics, how it ended and its verdict against the bounds of
-    its vehicle (``model``: plant.model)."""
+    its scoring (default: the paper's vehicle)."""
+    sc = sc or scoring({"plant.model": "paper"})
     rec: dict[str, Any] = {"trial": trial, "law": law}
-    bounds = vehicle(model).bounds
-    rec.update({key: metrics[key] for key in dict.fromkeys(("t_ss", *METRIC_ARRAYS, *bounds))})
-    diverged = ending == "diverged"
+    rec.update({key: metrics[key] for key in sc.metrics})
+    diverged = ending == ENDINGS[DIVERGED]
     rec["diverged"] = diverged
     rec["t_end"] = t_end
-    fails = failures(metrics, model) if all(math.isfinite(metrics[b]) for b in bounds) \
-        else [f"{b} = {metrics[b]}" for b in bounds if not math.isfinite(metrics[b])]
+    rec["ending"] = ending
+    fails = spec_failures(metrics, sc.bounds, sc.inclusive) \
+        if all(math.isfinite(metrics[b]) for b in sc.bounds) \
+        else [f"{b} = {metrics[b]}" for b in sc.bounds if not math.isfinite(metrics[b])]
     if diverged:
         fails = [f"diverged at t = {t_end:.2f} s", *fails]
+    elif sc.must_complete and ending != ENDINGS[COMPLETE]:
+        fails = [f"mission not ended at t = {t_end:.2f} s ({ending})", *fails]
     rec["spec_failures"] = fails
     rec["success"] = not fails
     rec["draw"] = dict(draw)
@@ -65,6 +70,7 @@ def run_chunk(chunk: Chunk, progress: Callable[[int], None] | None = None
               ) -> list[dict[str, Any]]:
     """Run one chunk; one record per trial and law (trial, law, draw, metrics, verdict)."""
     steps = _steps_per_run(chunk.base)
+    sc = scoring(chunk.base)
     out = []
     for k, draw in zip(chunk.trials, chunk.draws):
         try:
@@ -72,9 +78,8 @@ def run_chunk(chunk: Chunk, progress: Callable[[int], None] | None = None
         except ConfigError as exc:
             raise CampaignError(f"trial {k}: {exc}") from None
         for law in chunk.laws:
-            metrics, t_end, ending = run_metrics(cfg, law)
-            out.append(trial_record(k, law, draw, metrics, t_end, ending,
-                                    str(cfg["plant.model"])))
+            metrics, t_end, ending = sc.run(cfg, law)
+            out.append(trial_record(k, law, draw, metrics, t_end, ending, sc))
         if progress is not None:
             progress(steps * len(chunk.laws))
     return out

@@ -7,6 +7,7 @@ A campaign file is YAML::
     seed: 2024
     trials: 1000
     law: both              # smc | fsmc | smc_bl | robust | both (= smc and fsmc) | all (+ robust)
+                           # a 3-D mission's base (path3d.*): robust | pid_los | all
     duration: 100.0        # optional, overrides scenario.duration
     overrides:             # optional, fixed dotted parameters for every trial
       controller.tau_q_max: 10000.0
@@ -43,21 +44,23 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from auv_campaign.scoring import scoring
 from auv_common.config import (
     SCHEMA,
     ConfigError,
     default_config_path,
     load_params_file,
+    read_params_file,
     read_yaml_mapping,
     validate_changes,
 )
+from auv_common.params3d import NAMESPACES3, is_3d, load_config3
 from auv_common.paths import path_from_config
 from auv_evaluation.metrics import steady_window
 
 # Parameters every trial of a campaign shares: its time grid (the report's per-step figures
 # and t_ss) and the path type.
 COMMON = ("scenario.duration", "scenario.t_ss", "sim.dt", "sim.substeps", "path.type")
-LAWS = SCHEMA["controller.law"].choices
 # Parameters a campaign may sample: the float parameters that the closed loop reads,
 # except those every trial shares, and the seeds of the random inputs (an integer draw is
 # rounded down: a seed per trial from {dist: uniform, low, high}).
@@ -67,8 +70,6 @@ SAMPLEABLE = tuple(name for name, spec in SCHEMA.items()
                                               "path", "guidance", "controller", "fuzzy",
                                               "current", "noise", "allocation"))
 KEYS = {"name", "base", "seed", "trials", "law", "duration", "overrides", "parameters"}
-LAW_SETS = {"both": ("smc", "fsmc"), "all": ("smc", "fsmc", "robust"),
-            **{law: (law,) for law in LAWS}}
 
 
 class CampaignError(ConfigError):
@@ -299,6 +300,7 @@ def trial_config(base: Mapping[str, Any], draw: Mapping[str, float]) -> dict[str
     folded = fold_indexed(values)
     changed = {INDEXED.match(k)["name"] if "[" in k else k for k in draw}
     cfg = validate_changes(base, {k: folded[k] for k in changed})
+    cfg.update({k: v for k, v in base.items() if k.split(".")[0] in NAMESPACES3})
     if cfg["path.type"] == "waypoints":
         path_from_config(cfg)
     return cfg
@@ -339,7 +341,11 @@ def load_campaign(path: str | Path, *, trials: int | None = None, seed: int | No
     if t_ss is not None:
         overrides["scenario.t_ss"] = t_ss
         origins["scenario.t_ss"] = "--t-ss"
-    base = load_params_file(base_path, overrides, origins)
+    if is_3d(read_params_file(base_path)):
+        base = load_config3(base_path, overrides)
+    else:
+        base = load_params_file(base_path, overrides, origins)
+    sc = scoring(base)
     base["scenario.t_ss"], clamped = steady_window(base["scenario.t_ss"],
                                                    base["scenario.duration"])
     seed_v = doc.get("seed", 0) if seed is None else seed
@@ -348,9 +354,10 @@ def load_campaign(path: str | Path, *, trials: int | None = None, seed: int | No
         if isinstance(v, bool) or not isinstance(v, int) or v < (0 if key == "seed" else 1):
             raise CampaignError(f"{key}: expected an integer >= {0 if key == 'seed' else 1}, "
                                 f"got {v!r}")
-    law_v = str(doc.get("law", "both") if law is None else law)
-    if law_v not in LAW_SETS:
-        raise CampaignError(f"law: expected one of {', '.join(LAW_SETS)}, got {law_v!r}")
+    law_v = str(doc.get("law", "both" if sc.kind == "2d" else "all") if law is None else law)
+    if law_v not in sc.law_sets:
+        raise CampaignError(f"law: expected one of {', '.join(sc.law_sets)} for a "
+                            f"{sc.kind.upper()} base, got {law_v!r}")
     params = doc.get("parameters") or {}
     if not isinstance(params, Mapping):
         raise CampaignError("parameters: expected a mapping of parameter name -> distribution")
@@ -374,7 +381,7 @@ def load_campaign(path: str | Path, *, trials: int | None = None, seed: int | No
                                 "uniform and normal")
     camp = Campaign(name=str(doc.get("name", path.stem)), source=str(path),
                     base_path=str(base_path), base=base, seed=int(seed_v), n_trials=int(n),
-                    laws=LAW_SETS[law_v], parameters=tuple(dists), overrides=overrides,
+                    laws=sc.law_sets[law_v], parameters=tuple(dists), overrides=overrides,
                     notes=(clamped,) if clamped else ())
     camp.config(0)  # fail early on a draw the schema rejects
     return camp

@@ -93,6 +93,11 @@ _BY_TYPE = {"lawnmower": "path3d.lawnmower.", "helix": "path3d.helix.",
             "waypoints": "path3d.waypoints."}
 
 
+def is_3d(cfg: Mapping[str, Any]) -> bool:
+    """Whether flat parameters (validated or read from a file) hold a 3-D mission."""
+    return "path3d.type" in cfg
+
+
 def load_config3(path: str | Path, overrides: Mapping[str, Any] | None = None
                  ) -> dict[str, Any]:
     """The core config of a 3-D params file (auv_common.config.load_params_file) with its

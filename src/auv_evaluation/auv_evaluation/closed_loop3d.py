@@ -20,6 +20,7 @@ from auv_common.params3d import path3_from_config
 from auv_common.paths3d import Path3Params, path3_params, path_point3, track_errors
 from auv_evaluation.closed_loop import COMPLETE, DIVERGED, ENDINGS, RAN
 from auv_evaluation.compiled import bind, compiled, engine_mode, is_cached
+from auv_evaluation.metrics import AT_LIMIT
 from auv_fsmc_controller.actuation import AllocationParams, allocate3, allocation_from_config
 from auv_fsmc_controller.laws3d import LAW3_NAMES, law3_module
 from auv_los_guidance.guidance3d import (
@@ -177,9 +178,6 @@ def run_mission3(cfg: Mapping[str, Any], law: str | None = None,
 
 
 # ------------------------------------------------------------------ metrics per leg
-
-AT_LIMIT = 0.99  # a fin counts as at its limit from this fraction of it
-
 
 def leg_line_errors(traj: Mapping[str, np.ndarray], path: Any, s_lo: float, s_hi: float,
                     ) -> tuple[np.ndarray, np.ndarray]:

@@ -20,8 +20,16 @@ from auv_common.config import ConfigError
 from auv_common.exits import Exit
 from auv_common.params3d import LAWS3, load_config3
 from auv_common.paths3d import WaypointPath3, lawnmower_legs
+from auv_evaluation.closed_loop import COMPLETE, ENDINGS
 from auv_evaluation.closed_loop3d import leg_metrics, setup3, simulate3
 from auv_evaluation.offline import set_overrides
+
+# A mission's scalar metrics (the worst scored leg's, docs/guidance3d.md) and the targets a
+# run meets at or below them: every straight leg from mission3d.leg_settle s after its turn.
+METRICS3 = ("max_cross_track", "max_depth_error", "rms_cross_track", "rms_depth_error",
+            "max_rudder", "max_stern", "fins_at_limit_fraction", "legs_scored")
+BOUNDS3 = {"max_cross_track": 0.10, "max_depth_error": 0.10, "fins_at_limit_fraction": 0.0}
+MISSION_COMPLETE = ENDINGS[COMPLETE]
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -49,20 +57,35 @@ def legs_of(path: Any) -> tuple[tuple[float, float], ...]:
         return tuple(path.leg_interval(i) for i in range(len(path.x) - 1))
 
 
+def worst_leg(legs: list[dict[str, float]]) -> dict[str, float]:
+    """The :data:`METRICS3` of a run's per-leg metrics (closed_loop3d.leg_metrics): each the
+    worst over the scored legs (inf where no leg was scored)."""
+    scored = [m for m in legs if m.get("scored", 0.0) > 0.0]
+    worst = {k: max((m[k] for m in scored), default=float("inf")) for k in (
+        "max_cross_track", "max_depth_error", "rms_cross_track", "rms_depth_error",
+        "max_rudder", "max_stern")}
+    worst["fins_at_limit_fraction"] = max((max(m["rudder_at_limit"], m["stern_at_limit"])
+                                           for m in scored), default=float("inf"))
+    worst["legs_scored"] = float(len(scored))
+    return worst
+
+
 def run(cfg: dict, law: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """(trajectory, result: ending, per-leg metrics, worst leg) of one law."""
     su = setup3(cfg, law)
     traj, ending = simulate3(su)
     legs = leg_metrics(traj, su.path, legs_of(su.path), float(cfg["mission3d.leg_settle"]),
                        su.sim.model.delta_max_r, su.sim.model.delta_max_s)
-    scored = [m for m in legs if m.get("scored", 0.0) > 0.0]
-    worst = {k: max(m[k] for m in scored) for k in ("max_cross_track", "max_depth_error",
-                                                    "rudder_at_limit", "stern_at_limit")
-             } if scored else {}
     z = np.abs(traj["z"] - traj["z_F"])
     return traj, {"law": law, "ending": ending, "t_end": float(traj["t"][-1]), "legs": legs,
-                  "worst_leg": worst, "max_y_e": float(np.max(np.abs(traj["y_e"]))),
+                  "worst_leg": worst_leg(legs), "max_y_e": float(np.max(np.abs(traj["y_e"]))),
                   "max_depth_error_anywhere": float(np.max(z))}
+
+
+def run_metrics3(cfg: dict, law: str) -> tuple[dict[str, float], float, str]:
+    """(metrics, time of the last row [s], ending) of one 3-D mission: auv-campaign's run."""
+    _, result = run(cfg, law)
+    return result["worst_leg"], result["t_end"], result["ending"]
 
 
 def table(result: dict[str, Any]) -> str:
