@@ -104,3 +104,21 @@ def test_auv_mission3d_prints_the_tables_and_writes_its_files(tmp_path, capsys):
     assert header.startswith("t,x,y,z,phi,theta,psi")
     assert main([str(LAWNMOWER), "--law", "pidd"]) == 2
     assert "--law: unknown 3-D law 'pidd'" in capsys.readouterr().err
+
+
+def test_the_helix_is_scored_as_one_leg_on_the_targets_errors():
+    hcfg = load_config3(ROOT / "examples" / "remus" / "helix.yaml")
+    traj, robust = run(hcfg, "robust")
+    _, pid = run(hcfg, "pid_los")
+    assert robust["ending"] == pid["ending"] == "ran" and robust["t_end"] == 400.0
+    (leg,) = robust["legs"]
+    window = traj["t"] >= 40.0
+    assert leg["t_start"] == 40.0 and leg["scored"] == pytest.approx(360.0)
+    assert leg["max_cross_track"] == np.max(np.abs(traj["y_e"][window]))
+    assert leg["max_depth_error"] == np.max(np.abs(traj["z_e"][window]))
+    assert traj["z"][-1] > 35.0  # it descends: 10 m + 400 s x 1.5 m/s x sin 3 deg
+    assert leg["max_cross_track"] <= 0.10 and leg["max_depth_error"] <= 0.10
+    assert leg["rudder_at_limit"] == leg["stern_at_limit"] == 0.0
+    (p,) = pid["legs"]
+    assert p["max_cross_track"] >= 5.0 * leg["max_cross_track"]
+    assert p["max_depth_error"] >= 5.0 * leg["max_depth_error"]

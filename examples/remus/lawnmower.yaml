@@ -84,7 +84,8 @@
       delta_z: 10.0  # m: tuned on this file (docs/remus100.md)
       gamma: 0.15
       U_d: 1.5
-      diff_omega: 20.0
+      diff_omega: 2.0        # rad/s: alpha, beta differentiators; at 20 the heave and sway
+                             # accelerations close a 0.5 Hz fin limit cycle (docs/guidance3d.md)
       s0: 0.0
       command_filter: auto   # auto (on for law robust) | on | off; docs/robust_law.md
       cf_omega: 10.0  # rad/s

@@ -195,6 +195,23 @@ def leg_line_errors(traj: Mapping[str, np.ndarray], path: Any, s_lo: float, s_hi
     return cross, traj["z"] - depth
 
 
+def window_metrics(traj: Mapping[str, np.ndarray], window: np.ndarray, cross: np.ndarray,
+                   depth: np.ndarray, delta_max_r: float, delta_max_s: float
+                   ) -> dict[str, float]:
+    """Over the rows of ``window``: max and rms |cross-track| and |depth error|, the fins'
+    largest angles and the share of steps at their limits."""
+    t = traj["t"][window]
+    dr, ds = np.abs(traj["delta_r"][window]), np.abs(traj["delta_s"][window])
+    return {"scored": float(t[-1] - t[0]), "t_start": float(t[0]),
+            "max_cross_track": float(np.max(np.abs(cross[window]))),
+            "max_depth_error": float(np.max(np.abs(depth[window]))),
+            "rms_cross_track": float(np.sqrt(np.mean(cross[window] ** 2))),
+            "rms_depth_error": float(np.sqrt(np.mean(depth[window] ** 2))),
+            "max_rudder": float(np.max(dr)), "max_stern": float(np.max(ds)),
+            "rudder_at_limit": float(np.mean(dr >= AT_LIMIT * delta_max_r)),
+            "stern_at_limit": float(np.mean(ds >= AT_LIMIT * delta_max_s))}
+
+
 def leg_metrics(traj: Mapping[str, np.ndarray], path: Any, legs: tuple, settle: float,
                 delta_max_r: float, delta_max_s: float) -> list[dict[str, float]]:
     """Per straight leg (s_start, s_end): the window from ``settle`` s after the virtual
@@ -204,26 +221,25 @@ def leg_metrics(traj: Mapping[str, np.ndarray], path: Any, legs: tuple, settle: 
     t, s = traj["t"], traj["s"]
     for i, (s_lo, s_hi) in enumerate(legs):
         inside = np.nonzero(s >= s_lo)[0]
-        if not inside.size:
-            out.append({"leg": i, "scored": 0.0})
-            continue
-        t_in = t[inside[0]]
-        window = (t >= t_in + settle) & (s <= s_hi)
-        if not window.any():
+        window = (t >= t[inside[0]] + settle) & (s <= s_hi) if inside.size else None
+        if window is None or not window.any():
             out.append({"leg": i, "scored": 0.0})
             continue
         cross, depth = leg_line_errors(traj, path, s_lo, s_hi)
-        dr, ds = np.abs(traj["delta_r"][window]), np.abs(traj["delta_s"][window])
-        out.append({"leg": i, "scored": float(t[window][-1] - t[window][0]),
-                    "t_start": float(t[window][0]),
-                    "max_cross_track": float(np.max(np.abs(cross[window]))),
-                    "max_depth_error": float(np.max(np.abs(depth[window]))),
-                    "rms_cross_track": float(np.sqrt(np.mean(cross[window] ** 2))),
-                    "rms_depth_error": float(np.sqrt(np.mean(depth[window] ** 2))),
-                    "max_rudder": float(np.max(dr)), "max_stern": float(np.max(ds)),
-                    "rudder_at_limit": float(np.mean(dr >= AT_LIMIT * delta_max_r)),
-                    "stern_at_limit": float(np.mean(ds >= AT_LIMIT * delta_max_s))})
+        out.append({"leg": i, **window_metrics(traj, window, cross, depth, delta_max_r,
+                                               delta_max_s)})
     return out
+
+
+def path_metrics(traj: Mapping[str, np.ndarray], settle: float, delta_max_r: float,
+                 delta_max_s: float) -> list[dict[str, float]]:
+    """A path without straight legs (a helix) as one leg from t = ``settle`` s to the end,
+    its errors the path-tangential ones at the virtual target: y_e across, z_e below."""
+    window = traj["t"] >= settle
+    if not window.any():
+        return [{"leg": 0, "scored": 0.0}]
+    return [{"leg": 0, **window_metrics(traj, window, traj["y_e"], traj["z_e"], delta_max_r,
+                                        delta_max_s)}]
 
 
 def warm3(cfg: Mapping[str, Any], report: Callable[[str], None] | None = None) -> list[str]:

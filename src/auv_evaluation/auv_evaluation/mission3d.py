@@ -2,7 +2,8 @@
 
 Prints a table per law (the straight legs of a lawnmower, each from mission3d.leg_settle s
 after its turn: max and rms cross-track and depth error against the leg's line, the fins'
-largest angles and steps at their limits) and writes JSON, the trajectories (CSV) and a
+largest angles and steps at their limits; a helix as one leg from mission3d.leg_settle s,
+its errors y_e and z_e at the virtual target) and writes JSON, the trajectories (CSV) and a
 figure into --out. docs/guidance3d.md holds the measured tables and their commands.
 """
 
@@ -21,7 +22,7 @@ from auv_common.exits import Exit
 from auv_common.params3d import LAWS3, load_config3
 from auv_common.paths3d import WaypointPath3, lawnmower_legs
 from auv_evaluation.closed_loop import COMPLETE, ENDINGS
-from auv_evaluation.closed_loop3d import leg_metrics, setup3, simulate3
+from auv_evaluation.closed_loop3d import leg_metrics, path_metrics, setup3, simulate3
 from auv_evaluation.offline import set_overrides
 
 # A mission's scalar metrics (the worst scored leg's, docs/guidance3d.md) and the targets a
@@ -74,8 +75,10 @@ def run(cfg: dict, law: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """(trajectory, result: ending, per-leg metrics, worst leg) of one law."""
     su = setup3(cfg, law)
     traj, ending = simulate3(su)
-    legs = leg_metrics(traj, su.path, legs_of(su.path), float(cfg["mission3d.leg_settle"]),
-                       su.sim.model.delta_max_r, su.sim.model.delta_max_s)
+    settle, fins = float(cfg["mission3d.leg_settle"]), (su.sim.model.delta_max_r,
+                                                         su.sim.model.delta_max_s)
+    legs = leg_metrics(traj, su.path, legs_of(su.path), settle, *fins) if legs_of(su.path) \
+        else path_metrics(traj, settle, *fins)
     z = np.abs(traj["z"] - traj["z_F"])
     return traj, {"law": law, "ending": ending, "t_end": float(traj["t"][-1]), "legs": legs,
                   "worst_leg": worst_leg(legs), "max_y_e": float(np.max(np.abs(traj["y_e"]))),
