@@ -113,22 +113,28 @@ def load_config3(path: str | Path, overrides: Mapping[str, Any] | None = None
     raw = read_params_file(path)
     raw.update(overrides)
     mine = {k: v for k, v in raw.items() if k.split(".")[0] in NAMESPACES3}
-    unknown = sorted(k for k in mine if k not in SCHEMA3)
+    core.update(validate3(mine, f"config file '{path}'"))
+    return core
+
+
+def validate3(values: Mapping[str, Any], source: str) -> dict[str, Any]:
+    """The 3-D parameters of ``values`` validated: every one a 3-D path of its path3d.type
+    needs (and no other of the 3-D namespaces); ConfigError naming ``source`` and the
+    parameter."""
+    unknown = sorted(k for k in values if k not in SCHEMA3)
     if unknown:
-        raise ConfigError(f"config file '{path}': unknown parameter '{unknown[0]}'", unknown[0])
-    ptype = mine.get("path3d.type")
+        raise ConfigError(f"{source}: unknown parameter '{unknown[0]}'", unknown[0])
+    ptype = values.get("path3d.type")
     names = [n for n in SCHEMA3 if not n.startswith("path3d.")
              or n == "path3d.type" or n.startswith("path3d.initial.")
              or (isinstance(ptype, str) and n.startswith(_BY_TYPE.get(ptype, "\0")))]
-    missing = [n for n in names if n not in mine]
+    missing = [n for n in names if n not in values]
     if missing:
-        raise ConfigError(f"config file '{path}': parameter '{missing[0]}' is missing",
-                          missing[0])
+        raise ConfigError(f"{source}: parameter '{missing[0]}' is missing", missing[0])
     try:
-        core.update(validate(mine, names, SCHEMA3))
+        return validate(dict(values), names, SCHEMA3)
     except ConfigError as exc:
-        raise ConfigError(f"config file '{path}': {exc}", exc.param) from None
-    return core
+        raise ConfigError(f"{source}: {exc}", exc.param) from None
 
 
 def path3_from_config(cfg: Mapping[str, Any]):  # noqa: ANN201 (HelixPath | WaypointPath3)

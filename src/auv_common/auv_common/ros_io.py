@@ -14,17 +14,28 @@ import this module. Field mapping (also in the README interface table):
   position (delta_r, delta_s, 0) [rad]; velocity (0, 0, n) [rad/s] commanded |
 | /auv/actuators | sensor_msgs/JointState | remus100: the sim's actuators, as /cmd/actuators;
   velocity (fin rates over the last period [rad/s], n) |
-| /cmd/wrench | geometry_msgs/WrenchStamped | force.x = tau_u [N], torque.y = tau_q [N m] |
+| /cmd/wrench | geometry_msgs/WrenchStamped | force.x = tau_u [N], torque.y = tau_q [N m];
+  a 3-D mission: torque.z = tau_r [N m] |
 | /guidance/los | geometry_msgs/Vector3Stamped | x = nu_LOS, y = s_dot, z = nu_e - nu_LOS |
-| /guidance/reference | geometry_msgs/TwistStamped | linear.x = u_d, angular.y = q_d |
+| /guidance/reference | geometry_msgs/TwistStamped | linear.x = u_d, angular.y = q_d;
+  a 3-D mission: angular.z = r_d |
 | /guidance/feedforward | geometry_msgs/AccelStamped | linear.x = u_d_dot, angular.y = q_d_dot,
-  angular.x = alpha_dot |
+  angular.x = alpha_dot; a 3-D mission: angular.z = r_d_dot |
+| /guidance/los_horizontal | geometry_msgs/Vector3Stamped | 3-D: x = chi_LOS, y = psi_LOS
+  (the heading LOS asks), z = sigma_h = chi_e - chi_LOS (frenet) |
+| /guidance/horizontal_error | geometry_msgs/PointStamped | 3-D: x = y_e, y = chi_e, z = beta |
+| /guidance/heading | geometry_msgs/Vector3Stamped | 3-D: x = psi_d, y = psi_d_rate (ALOS's
+  heading reference, filtered), z = beta_hat |
+| /guidance/pitch | geometry_msgs/Vector3Stamped | 3-D: x = theta_d, y = theta_d_rate (ALOS's
+  pitch reference, filtered), z = alpha_hat |
+| /guidance/target_pose | geometry_msgs/PoseStamped | 3-D: the virtual target, position
+  (x_F, y_F, z_F) in world_ned, orientation of (0, nu_F, chi_F) (ZYX) |
 | /guidance/frenet_error | geometry_msgs/PointStamped | x = x_e, y = nu_e, z = z_e |
 | /guidance/virtual_target | geometry_msgs/PointStamped | x = x_F, y = s, z = z_F |
 | /guidance/progress | geometry_msgs/Vector3Stamped | x = s, y = s_end (inf: no end),
   z = the last waypoint's index (-1: not a waypoint path); the sim ends a mission by it |
 | /controller/gains | geometry_msgs/Vector3Stamped | x = kappa_u, y = kappa_q,
-  z = saturation bits (1: tau_u, 2: tau_q) |
+  z = saturation bits (1: tau_u, 2: tau_q, 4: tau_r); a 3-D mission: x = kappa_r, y = r_e |
 | /sim/status | std_msgs/String | "running", "done", "envelope: ..." (transient local) |
 | /suite/events | std_msgs/String | rejected inputs and other faults, one line each |
 | /diagnostics | diagnostic_msgs/DiagnosticArray | each node's health at diagnostics.period
@@ -93,6 +104,11 @@ TOPIC_FEEDFORWARD = "/guidance/feedforward"
 TOPIC_FRENET_ERROR = "/guidance/frenet_error"
 TOPIC_VIRTUAL_TARGET = "/guidance/virtual_target"
 TOPIC_PROGRESS = "/guidance/progress"  # the mission the guidance follows, and how far along
+TOPIC_LOS_HORIZONTAL = "/guidance/los_horizontal"  # a 3-D mission's horizontal plane
+TOPIC_HORIZONTAL_ERROR = "/guidance/horizontal_error"
+TOPIC_HEADING = "/guidance/heading"
+TOPIC_PITCH = "/guidance/pitch"
+TOPIC_TARGET_POSE = "/guidance/target_pose"
 TOPIC_GAINS = "/controller/gains"
 TOPIC_STATUS = "/sim/status"
 TOPIC_EVENTS = "/suite/events"
@@ -120,6 +136,11 @@ SUITE_TOPICS: dict[str, type] = {
     TOPIC_FRENET_ERROR: PointStamped,
     TOPIC_VIRTUAL_TARGET: PointStamped,
     TOPIC_PROGRESS: Vector3Stamped,
+    TOPIC_LOS_HORIZONTAL: Vector3Stamped,
+    TOPIC_HORIZONTAL_ERROR: PointStamped,
+    TOPIC_HEADING: Vector3Stamped,
+    TOPIC_PITCH: Vector3Stamped,
+    TOPIC_TARGET_POSE: PoseStamped,
     TOPIC_GAINS: Vector3Stamped,
     TOPIC_STATUS: String,
     TOPIC_EVENTS: String,
@@ -140,6 +161,9 @@ LOOP_TOPICS = (TOPIC_CLOCK, TOPIC_STATUS, TOPIC_WRENCH, TOPIC_GAINS, TOPIC_LOS, 
                TOPIC_FEEDFORWARD, TOPIC_FRENET_ERROR, TOPIC_VIRTUAL_TARGET, TOPIC_PROGRESS)
 # ... and in addition where the vehicle has sensors and actuators (plant.model remus100).
 ACTUATED_TOPICS = (TOPIC_STATE_TRUE, TOPIC_ACTUATOR_CMD, TOPIC_ACTUATORS)
+# ... and in addition on a 3-D mission (path3d.*): the guidance's horizontal plane and ALOS.
+GUIDANCE3_TOPICS = (TOPIC_LOS_HORIZONTAL, TOPIC_HORIZONTAL_ERROR, TOPIC_HEADING, TOPIC_PITCH,
+                    TOPIC_TARGET_POSE)
 
 # Rare topics whose every message is a distinct fact for a viewer: the live bridge's rate
 # cap (live.max_rate) never drops them.
@@ -337,10 +361,12 @@ def actuators_from_msg(m: JointState) -> tuple[float, float, float]:
             m.velocity[index["propeller"]])
 
 
-def fill_wrench(m: WrenchStamped, t_ns: int, tau_u: float, tau_q: float) -> WrenchStamped:
+def fill_wrench(m: WrenchStamped, t_ns: int, tau_u: float, tau_q: float,
+                tau_r: float = 0.0) -> WrenchStamped:
     set_stamp(m.header.stamp, t_ns)
     m.wrench.force.x = float(tau_u)
     m.wrench.torque.y = float(tau_q)
+    m.wrench.torque.z = float(tau_r)
     return m
 
 
@@ -394,6 +420,43 @@ def fill_guidance(msgs: dict[str, object], t_ns: int, g) -> dict[str, object]:
     return msgs
 
 
+GUIDANCE3_FRAMES = {**GUIDANCE_FRAMES, TOPIC_LOS_HORIZONTAL: FRAME_FRENET,
+                    TOPIC_HORIZONTAL_ERROR: FRAME_FRENET, TOPIC_HEADING: FRAME_WORLD,
+                    TOPIC_PITCH: FRAME_WORLD, TOPIC_TARGET_POSE: FRAME_WORLD}
+
+
+def new_guidance3_msgs() -> dict[str, object]:
+    """One empty message per topic of the 3-D guidance (frames set), for
+    :func:`fill_guidance3`."""
+    return {topic: _stamped(SUITE_TOPICS[topic], 0, frame)
+            for topic, frame in GUIDANCE3_FRAMES.items()}
+
+
+def fill_guidance3(msgs: dict[str, object], t_ns: int, g) -> dict[str, object]:
+    """Write one 3-D guidance output (auv_los_guidance.guidance3d Guidance3Output) into
+    ``msgs`` in place: the 2-D topics with the vertical plane, r_d and r_d_dot, and the
+    horizontal plane's and ALOS's own topics (the topic table)."""
+    fill_guidance(msgs, t_ns, g)
+    msgs[TOPIC_REFERENCE].twist.angular.z = g.r_d
+    msgs[TOPIC_FEEDFORWARD].accel.angular.z = g.r_d_dot
+    los, err = msgs[TOPIC_LOS_HORIZONTAL], msgs[TOPIC_HORIZONTAL_ERROR]
+    heading, pitch, pose = msgs[TOPIC_HEADING], msgs[TOPIC_PITCH], msgs[TOPIC_TARGET_POSE]
+    for m in (los, err, heading, pitch, pose):
+        set_stamp(m.header.stamp, t_ns)
+    v = los.vector
+    v.x, v.y, v.z = g.chi_los, g.psi_los, g.sigma_h
+    p = err.point
+    p.x, p.y, p.z = g.y_e, g.chi_e, g.beta
+    v = heading.vector
+    v.x, v.y, v.z = g.psi_d, g.psi_d_rate, g.beta_hat
+    v = pitch.vector
+    v.x, v.y, v.z = g.theta_d, g.theta_d_rate, g.alpha_hat
+    pos, o = pose.pose.position, pose.pose.orientation
+    pos.x, pos.y, pos.z = g.x_F, g.y_F, g.z_F
+    o.w, o.x, o.y, o.z = quaternion_zyx(0.0, g.nu_F, g.chi_F)
+    return msgs
+
+
 def guidance_msgs(t_ns: int, g) -> dict[str, object]:
     """New messages of one guidance output, keyed by topic."""
     return fill_guidance(new_guidance_msgs(), t_ns, g)
@@ -417,11 +480,33 @@ class ControllerReference:
         return tuple(getattr(self, k) for k in self.__slots__)
 
 
+class ControllerReference3(ControllerReference):
+    """What a 3-D law needs (auv_fsmc_controller.laws3d), decoded from the 3-D guidance's
+    messages of one stamp: the vertical plane's, r_d, r_d_dot, sigma_h and the autopilots'
+    references."""
+
+    __slots__ = ("r_d", "r_d_dot", "sigma_h", "psi_d", "psi_d_rate", "theta_d",
+                 "theta_d_rate")
+
+    def __init__(self, los: Vector3Stamped, ref: TwistStamped, ff: AccelStamped,
+                 los_h: Vector3Stamped, heading: Vector3Stamped, pitch: Vector3Stamped
+                 ) -> None:
+        super().__init__(los, ref, ff)
+        self.r_d = ref.twist.angular.z
+        self.r_d_dot = ff.accel.angular.z
+        self.sigma_h = los_h.vector.z
+        self.psi_d, self.psi_d_rate = heading.vector.x, heading.vector.y
+        self.theta_d, self.theta_d_rate = pitch.vector.x, pitch.vector.y
+
+    def values(self) -> tuple[float, ...]:
+        return (*super().values(), *(getattr(self, k) for k in ControllerReference3.__slots__))
+
+
 def fill_gains(m: Vector3Stamped, t_ns: int, kappa_u: float, kappa_q: float, sat_u: bool,
-               sat_q: bool) -> Vector3Stamped:
+               sat_q: bool, sat_r: bool = False) -> Vector3Stamped:
     set_stamp(m.header.stamp, t_ns)
     v = m.vector
-    v.x, v.y, v.z = kappa_u, kappa_q, float(sat_u + 2 * sat_q)
+    v.x, v.y, v.z = kappa_u, kappa_q, float(sat_u + 2 * sat_q + 4 * sat_r)
     return m
 
 

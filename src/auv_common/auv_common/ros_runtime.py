@@ -59,6 +59,24 @@ def declare_and_validate(node: Node, prefixes: Iterable[str],
     return validate(values, names, schema)
 
 
+def declare_3d(node: Node) -> dict[str, Any]:
+    """A 3-D mission's parameters (auv_common.params3d), declared read-only on ``node`` and
+    validated: {} where the params file has no path3d.type (a 2-D run); ConfigError naming
+    the first missing or bad one."""
+    from auv_common.params3d import SCHEMA3, validate3
+
+    for name, spec in SCHEMA3.items():
+        node.declare_parameter(name, None, ParameterDescriptor(
+            description=f"{spec.description} (read-only: a 3-D mission's parameters are "
+                        "fixed for the run)", additional_constraints=f"allowed "
+                        f"{spec.range_text()}", dynamic_typing=True, read_only=True))
+    values = {name: node.get_parameter(name).value for name in SCHEMA3}
+    values = {k: v for k, v in values.items() if v is not None}
+    if "path3d.type" not in values:
+        return {}
+    return validate3(values, f"node {node.get_name()}")
+
+
 class SuiteNode(Node):
     """A node that can ask its main loop to stop with an exit code, and say what happened
     on /suite/events (``events`` False: a node that publishes nothing, e.g. the recorder).

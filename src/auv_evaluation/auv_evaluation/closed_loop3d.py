@@ -15,7 +15,6 @@ from typing import Any, Callable, Mapping, NamedTuple
 
 import numpy as np
 
-from auv_common.config import section
 from auv_common.params3d import path3_from_config
 from auv_common.paths3d import Path3Params, path3_params, path_point3, track_errors
 from auv_evaluation.closed_loop import COMPLETE, DIVERGED, ENDINGS, RAN
@@ -36,9 +35,9 @@ from auv_sim_node.remus_sim import (
     remus_finite,
     remus_measure,
     remus_sim_from_config,
+    remus_start,
     white,
 )
-from auv_vehicles.remus100 import steady_propeller
 
 # The trajectory table's columns, in the order closed_loop3 writes them (true state; the
 # errors at the guidance's virtual target for the true position).
@@ -135,16 +134,6 @@ class Setup3(NamedTuple):
     draws: np.ndarray
 
 
-def start3(sim: RemusSim, cfg: Mapping[str, Any]) -> tuple[tuple, tuple, float]:
-    """(state, actuators, current variation) at t = 0: ``initial.*`` with path3d.initial.y
-    and .psi, no sway or roll, fins at zero, the propeller holding initial.u."""
-    i = section(cfg, "initial")
-    s = (float(i["x"]), float(cfg["path3d.initial.y"]), float(i["z"]), 0.0,
-         float(i["theta"]), float(cfg["path3d.initial.psi"]), float(i["u"]), 0.0,
-         float(i["w"]), 0.0, float(i["q"]), 0.0)
-    return s, (0.0, 0.0, steady_propeller(sim.model, float(i["u"]))), 0.0
-
-
 def setup3(cfg: Mapping[str, Any], law: str | None = None, duration: float | None = None
            ) -> Setup3:
     """The arguments of :func:`closed_loop3` for a config of params3d.load_config3."""
@@ -157,7 +146,7 @@ def setup3(cfg: Mapping[str, Any], law: str | None = None, duration: float | Non
     path = path3_from_config(cfg)
     return Setup3(name, sim, alloc, path, path3_params(path), guidance3_params_from_config(cfg),
                   law3_module(name).params_from_config(cfg, alloc.model),
-                  float(cfg["guidance.s0"]), start3(sim, cfg), n, remus_draws(cfg, n))
+                  float(cfg["guidance.s0"]), remus_start(sim, cfg), n, remus_draws(cfg, n))
 
 
 def simulate3(su: Setup3, mode: str | None = None) -> tuple[dict[str, np.ndarray], str]:

@@ -24,10 +24,10 @@ ground track's.
 from __future__ import annotations
 
 import math
-from typing import Mapping, NamedTuple, Sequence
+from typing import Any, Mapping, NamedTuple, Sequence
 
 from auv_common.numerics import wrap_angle
-from auv_common.paths3d import Path3Params, path_point3, track_errors
+from auv_common.paths3d import Path3Params, path3_params, path_point3, track_errors
 from auv_los_guidance.guidance import (
     GuidanceParams,
     differentiate,
@@ -222,3 +222,37 @@ def guidance3_params_from_config(cfg: Mapping[str, object]) -> Guidance3Params:
                            AlosParams(f("guidance3d.alos_delta_h"), f("guidance3d.alos_delta_v"),
                                       f("guidance3d.alos_gamma_h"), f("guidance3d.alos_gamma_v"),
                                       f("guidance3d.alos_bound"), f("guidance3d.alos_omega")))
+
+
+class LosGuidance3:
+    """Stateful 3-D guidance (the node's): call :meth:`update` once per control step with the
+    measured 12-state."""
+
+    def __init__(self, path: Any, params: Guidance3Params, s0: float) -> None:
+        self.path = path
+        self.g = params
+        self._path = path3_params(path)
+        self.state = guidance3_start(s0)
+
+    @property
+    def s(self) -> float:
+        """The virtual target parameter."""
+        return self.state.s
+
+    @property
+    def s_end(self) -> float:
+        """Where the mission ends (inf: the path has none)."""
+        return self._path.s_end
+
+    def update(self, t: float, y: Sequence[float]) -> Guidance3Output:
+        """Guidance outputs at time t [s] for the measured state y."""
+        self.state, out = guidance3_step(self.g, self._path, self.state, float(t), y)
+        return out
+
+
+def guidance3_from_config(cfg: Mapping[str, object]) -> LosGuidance3:
+    """3-D guidance for the path and gains of a config of params3d.load_config3."""
+    from auv_common.params3d import path3_from_config
+
+    return LosGuidance3(path3_from_config(cfg), guidance3_params_from_config(cfg),
+                        float(cfg["guidance.s0"]))  # type: ignore[arg-type]

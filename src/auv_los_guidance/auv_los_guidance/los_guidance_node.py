@@ -10,6 +10,12 @@ A nav_msgs/Path on /mission/path replaces the path from the next state on (docs/
 its waypoints joined by arcs of path.waypoints.radius, the virtual target restarted at the
 point nearest the vehicle; one that cannot be joined is rejected on /suite/events and the
 path kept. Gains set at runtime (docs/parameters.md) act from the next state on.
+
+A params file with path3d.* (a 3-D mission, docs/guidance3d.md) runs the 3-D guidance
+(auv_los_guidance.guidance3d) on the measured 6-DOF state: the topics above carry its
+vertical plane (and r_d, r_d_dot), /guidance/los_horizontal, /guidance/horizontal_error,
+/guidance/heading, /guidance/pitch and /guidance/target_pose its horizontal plane and ALOS;
+/guidance/progress its path's end. A 3-D mission takes no /mission/path (rejected, path kept).
 """
 
 from __future__ import annotations
@@ -19,8 +25,9 @@ import time
 from auv_common import events, health, ros_io
 from auv_common.config import ConfigError
 from auv_common.paths import WaypointPath, last_waypoint, nearest_s, path_end
-from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from auv_common.ros_runtime import SuiteNode, declare_3d, declare_and_validate, run_node
 from auv_los_guidance.guidance import guidance_from_config
+from auv_los_guidance.guidance3d import guidance3_from_config, guidance3_params_from_config
 
 PARAMS = ("path", "guidance", "controller.law",  # controller.law: command_filter auto
           "plant.model",  # remus100: /auv/state is a 6-DOF state
@@ -31,23 +38,34 @@ class LosGuidanceNode(SuiteNode):
     def __init__(self) -> None:
         super().__init__("los_guidance_node")
         cfg = declare_and_validate(self, PARAMS, tunable=True)
+        self.cfg3 = declare_3d(self)  # {}: a 2-D run
         self.guidance = guidance_from_config(cfg)
         self.six_dof = cfg["plant.model"] != "paper"
         self.radius = cfg["path.waypoints.radius"]  # m: a mission's arcs
         self.s_end = path_end(self.guidance.path)  # mission end (inf: none); sim_node stops
         self.last_waypoint = last_waypoint(self.guidance.path)
+        self.guidance3 = None
+        if self.cfg3:
+            if not self.six_dof:
+                raise ConfigError(f"parameter 'plant.model' = {cfg['plant.model']!r}: a 3-D "
+                                  "mission (path3d.*) needs 'remus100'", "plant.model")
+            self.guidance3 = guidance3_from_config({**cfg, **self.cfg3})
+            self.s_end = self.guidance3.s_end
+            self.last_waypoint = len(getattr(self.guidance3.path, "x", ())) - 1
         self.mission_no = 0  # 0: the params file's path; 1, 2, ...: /mission/path
         self.mission: WaypointPath | None = None  # received, taken at the next state
         self.pubs = {topic: self.create_publisher(ros_io.SUITE_TOPICS[topic], topic,
                                                   ros_io.QOS_PUBLISH)
                      for topic in (ros_io.TOPIC_LOS, ros_io.TOPIC_REFERENCE,
                                    ros_io.TOPIC_FEEDFORWARD, ros_io.TOPIC_FRENET_ERROR,
-                                   ros_io.TOPIC_VIRTUAL_TARGET, ros_io.TOPIC_PROGRESS)}
+                                   ros_io.TOPIC_VIRTUAL_TARGET, ros_io.TOPIC_PROGRESS,
+                                   *(ros_io.GUIDANCE3_TOPICS if self.cfg3 else ()))}
         self.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, self.on_state,
                                  ros_io.QOS_RELIABLE)
         self.create_subscription(ros_io.PathMsg, ros_io.TOPIC_MISSION, self.on_mission,
                                  ros_io.qos_for(ros_io.TOPIC_MISSION, "subscribe"))
-        self.out = ros_io.new_guidance_msgs()  # filled in place each step
+        self.out = ros_io.new_guidance3_msgs() if self.cfg3 else ros_io.new_guidance_msgs()
+        self.fill = ros_io.fill_guidance3 if self.cfg3 else ros_io.fill_guidance
         self.progress_out = ros_io.progress_msg(0, 0.0, self.s_end, self.last_waypoint)
         self.last_t_ns: int | None = None
         self.last_good = None  # last finite GuidanceOutput
@@ -58,12 +76,16 @@ class LosGuidanceNode(SuiteNode):
     def publish(self, t_ns: int, g) -> None:
         self.pubs[ros_io.TOPIC_PROGRESS].publish(ros_io.fill_progress(
             self.progress_out, t_ns, g.s, self.s_end, self.last_waypoint))
-        for topic, msg in ros_io.fill_guidance(self.out, t_ns, g).items():
+        for topic, msg in self.fill(self.out, t_ns, g).items():
             self.pubs[topic].publish(msg)
 
     def on_mission(self, msg: ros_io.PathMsg) -> None:
         """A mission: checked now, followed from the next state on (one not taken yet is
         replaced)."""
+        if self.cfg3:
+            self.reject(f"mission rejected ({len(msg.poses)} poses): a 3-D mission (path3d.*) "
+                        "takes no /mission/path; the current path is kept")
+            return
         try:
             path = ros_io.mission_path(msg, self.radius)
         except (ValueError, ConfigError) as exc:  # ConfigError: the waypoint, the radius
@@ -93,11 +115,17 @@ class LosGuidanceNode(SuiteNode):
         g = self.last_good
         if g is not None:
             report.add(s=g.s, x_e=g.x_e, z_e=g.z_e, nu_e=g.nu_e)
+            if self.cfg3:
+                report.add(y_e=g.y_e, chi_e=g.chi_e)
             if g.s >= self.s_end:
                 report.add(mission_complete="true")
 
     def resume(self, t_ns: int, state: tuple[float, ...]) -> None:
         """Joining a run under way (a restart): put the virtual target nearest the vehicle."""
+        if self.cfg3:
+            self.get_logger().warning(f"joined at t = {t_ns * 1e-9:.2f} s: a 3-D mission's "
+                                      "virtual target starts at guidance.s0")
+            return
         s0, t, U_d = self.guidance.s, t_ns * 1e-9, self.guidance.g.U_d
         self.guidance.s = nearest_s(self.guidance.path, state[0], state[1],
                                     s0 - 10.0, s0 + 2.0 * U_d * t + 50.0)  # to the end
@@ -120,18 +148,21 @@ class LosGuidanceNode(SuiteNode):
             if self.last_good is not None:
                 self.publish(t_ns, self.last_good)
             return
-        state = ros_io.vertical_from_msg(msg, self.six_dof)
+        state = ros_io.state6_from_msg(msg) if self.cfg3 else \
+            ros_io.vertical_from_msg(msg, self.six_dof)
         self.meter.step(time.monotonic())
         changed = self.take_changes(t_ns)
         if changed is not None:  # gains set at runtime act from this step
             self.guidance.retune(changed)
+            if self.guidance3 is not None:
+                self.guidance3.g = guidance3_params_from_config({**changed, **self.cfg3})
         g = None
         if ros_io.all_finite(state):
             if self.last_t_ns is None and t_ns > 0:
                 self.resume(t_ns, state)
             if self.mission is not None:
                 self.take_mission(t_ns, state)
-            g = self.guidance.update(t_ns * 1e-9, state)
+            g = (self.guidance3 or self.guidance).update(t_ns * 1e-9, state)
             if not ros_io.all_finite(g):
                 self.reject(f"non-finite guidance output at t_ns={t_ns}: holding last output")
                 g = None

@@ -115,10 +115,12 @@ def remus_sim_from_config(cfg: Mapping[str, Any],
 
 def remus_start(sp: RemusSim, cfg: Mapping[str, Any]) -> tuple[State, Actuators, float]:
     """(state, actuators, current variation) at t = 0: the vertical-plane initial state of
-    ``initial.*`` with no sway, roll or heading, the fins at zero and the propeller at the
-    speed that holds initial.u."""
+    ``initial.*`` with no sway or roll, east position and heading those of a 3-D mission
+    (path3d.initial.y, .psi; else 0), the fins at zero and the propeller at the speed that
+    holds initial.u."""
     i = section(cfg, "initial")
-    s = (float(i["x"]), 0.0, float(i["z"]), 0.0, float(i["theta"]), 0.0, float(i["u"]), 0.0,
+    y0, psi0 = float(cfg.get("path3d.initial.y", 0.0)), float(cfg.get("path3d.initial.psi", 0.0))
+    s = (float(i["x"]), y0, float(i["z"]), 0.0, float(i["theta"]), psi0, float(i["u"]), 0.0,
          float(i["w"]), 0.0, float(i["q"]), 0.0)
     return s, (0.0, 0.0, steady_propeller(sp.model, float(i["u"]))), 0.0
 

@@ -12,6 +12,9 @@ The run ends at ``scenario.duration`` (status "done") or on an envelope breach. 
 step k only once it has both the wrench and the progress stamped k (where the path is a
 mission, or a guidance publishes progress), so the last step does not depend on DDS timing
 (status "done: mission complete at waypoint N ...").
+
+A params file with path3d.* (a 3-D mission, docs/guidance3d.md): the vehicle starts at
+path3d.initial.y and .psi as well, and the mission's end is the 3-D path's.
 """
 
 from __future__ import annotations
@@ -25,10 +28,13 @@ from rclpy.duration import Duration
 from std_msgs.msg import String
 
 from auv_common import events, health, ros_io
+from auv_common.config import ConfigError
 from auv_common.exits import Exit
 from auv_common.fastdds import discovery_environment
+from auv_common.params3d import path3_from_config
 from auv_common.paths import last_waypoint, path_end, path_from_config
-from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from auv_common.paths3d import path3_params
+from auv_common.ros_runtime import SuiteNode, declare_3d, declare_and_validate, run_node
 from auv_sim_node.pacing import WallPacer
 from auv_sim_node.plant import plant_from_config
 from auv_sim_node.remus_sim import remus_plant_from_config
@@ -46,16 +52,25 @@ class SimNode(SuiteNode):
     def __init__(self) -> None:
         super().__init__(events.SIM)  # the name its /suite/events lines are parsed by
         cfg = declare_and_validate(self, PARAMS)
+        cfg3 = declare_3d(self)  # a 3-D mission (path3d.*): its path and initial y, psi
         self.model = cfg["plant.model"]
         self.actuated = self.model != "paper"  # the vehicle takes actuator commands
+        if cfg3 and not self.actuated:
+            raise ConfigError(f"parameter 'plant.model' = {self.model!r}: a 3-D mission "
+                              "(path3d.*) needs 'remus100'", "plant.model")
+        cfg.update(cfg3)
         self.plant = PLANTS[self.model](cfg)
         path = path_from_config(cfg)  # a bad waypoint list stops the node here (exit 2)
         self.s_end = path_end(path)
+        if cfg3:
+            path = path3_from_config(cfg)
+            self.s_end = path3_params(path).s_end
         self.mission = math.isfinite(self.s_end)
         self.pending: tuple[float, ...] | None = None  # lockstep mission: command k, held
         self.target_s: float | None = None  # s of the virtual target stamped k
         # (s_end, last waypoint) of target_s: the file's path until a progress message says
-        self.target_end: tuple[float, int] = (self.s_end, last_waypoint(path))
+        self.target_end: tuple[float, int] = (
+            self.s_end, len(getattr(path, "x", ())) - 1 if cfg3 else last_waypoint(path))
         self.mode = cfg["sim.mode"]
         self.dt_ns = int(round(cfg["sim.dt"] * 1e9))
         self.n_steps = int(round(cfg["scenario.duration"] / cfg["sim.dt"]))

@@ -1,0 +1,92 @@
+"""A 3-D mission (path3d.*, docs/guidance3d.md) in the node suite: run_nodes.sh on the
+lawnmower equals the in-process 3-D loop, the 3-D guidance's topics are in the bag at every
+step, a mission ends at the step the in-process loop ends it, and a 3-D file on the paper's
+vehicle stops the nodes naming plant.model.
+
+Lockstep only: every window comes from the run itself, not from this machine's speed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from auv_common import ros_io
+from auv_common.exits import Exit
+from auv_common.params3d import load_config3
+from auv_evaluation.closed_loop3d import run_mission3
+from dds_helpers import ROOT, RUN_NODES, read_mcap
+
+pytestmark = pytest.mark.processes
+
+LAWNMOWER = ROOT / "examples" / "remus" / "lawnmower.yaml"
+STATE12 = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+
+
+def _by_stamp(msgs, topic, decode):
+    return {ros_io.stamp_ns(m.header.stamp): decode(m) for _, m in msgs[topic]}
+
+
+def _run(runner, bag, *args):
+    p = runner.start("run_nodes", [RUN_NODES, "--config", LAWNMOWER, "--record", bag, *args])
+    assert runner.wait(p, 300) and p.rc == 0, runner.logs()
+    return read_mcap(bag)
+
+
+@pytest.mark.parametrize("law", ["robust", "pid_los"])
+def test_3d_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path, law):
+    """The bag's true states, the law's yaw moment and the horizontal plane's guidance are
+    the in-process loop's (interpreted) to 1e-12, at every one of the run's steps."""
+    duration = 3.0
+    msgs = _run(runner, tmp_path / "bag", "--duration", str(duration), "-p",
+                f"control3d.law:={law}")
+    ref, ending = run_mission3(load_config3(LAWNMOWER), law, duration, "python")
+    n = len(ref["t"])
+    assert ending == "ran" and n == int(round(duration / 0.01)) + 1
+    true = _by_stamp(msgs, ros_io.TOPIC_STATE_TRUE, ros_io.state6_from_msg)
+    stamps = [int(round(t * 1e9)) for t in ref["t"]]
+    assert sorted(true) == stamps
+    got = np.array([true[k] for k in stamps])
+    for j, col in enumerate(STATE12):
+        scale = max(1.0, float(np.max(np.abs(ref[col]))))
+        assert np.max(np.abs(got[:, j] - ref[col])) <= 1e-12 * scale, col
+    assert np.ptp(got[:, 5]) > 1e-3  # it steered
+    answered = stamps[:-1]  # the last state is not answered: the run ends there
+    for topic, decode, col in (
+            (ros_io.TOPIC_WRENCH, lambda m: m.wrench.torque.z, "tau_r"),
+            (ros_io.TOPIC_REFERENCE, lambda m: m.twist.angular.z, "r_d"),
+            (ros_io.TOPIC_LOS_HORIZONTAL, lambda m: m.vector.x, "chi_los"),
+            (ros_io.TOPIC_HEADING, lambda m: m.vector.x, "psi_d"),
+            (ros_io.TOPIC_PITCH, lambda m: m.vector.x, "theta_d")):
+        vals = _by_stamp(msgs, topic, decode)
+        assert set(answered) <= set(vals), topic
+        diff = max(abs(vals[k] - ref[col][i]) for i, k in enumerate(answered))
+        assert diff <= 1e-12 * max(1.0, float(np.max(np.abs(ref[col])))), (topic, diff)
+    pose = _by_stamp(msgs, ros_io.TOPIC_TARGET_POSE, lambda m: m.pose.position)
+    target = np.array([(pose[k].x, pose[k].y, pose[k].z) for k in answered])
+    assert np.allclose(target, np.column_stack([ref[c][:-1] for c in ("x_F", "y_F", "z_F")]),
+                       rtol=0, atol=1e-12)
+
+
+def test_a_3d_mission_ends_at_the_step_of_the_in_process_loop(runner, tmp_path):
+    """One 30 m leg of the lawnmower: the sim stops where the virtual target reaches its end,
+    at the in-process loop's last step, and says so on /sim/status."""
+    sets = {"path3d.lawnmower.legs": 1, "path3d.lawnmower.leg_length": 30.0,
+            "path3d.lawnmower.depths": [10.0]}
+    msgs = _run(runner, tmp_path / "bag", "-p", "path3d.lawnmower.legs:=1", "-p",
+                "path3d.lawnmower.leg_length:=30.0", "-p", "path3d.lawnmower.depths:=[10.0]")
+    ref, ending = run_mission3(load_config3(LAWNMOWER, sets), "robust", mode="python")
+    assert ending == "mission complete" and 10.0 < ref["t"][-1] < 40.0
+    stamps = sorted(_by_stamp(msgs, ros_io.TOPIC_STATE_TRUE, ros_io.state6_from_msg))
+    assert stamps[-1] == int(round(ref["t"][-1] * 1e9)) and len(stamps) == len(ref["t"])
+    status = [m.data for _, m in msgs[ros_io.TOPIC_STATUS]]
+    assert status[-1].startswith("done: mission complete at waypoint 1 at t = "
+                                 f"{ref['t'][-1]:.2f} s"), status
+
+
+def test_a_3d_file_on_the_papers_vehicle_stops_naming_plant_model(runner, tmp_path):
+    p = runner.start("run_nodes", [RUN_NODES, "--config", LAWNMOWER, "--duration", "1",
+                                   "-p", "plant.model:=paper"])
+    assert runner.wait(p, 120), runner.logs()
+    assert p.rc == Exit.BAD_CONFIG, runner.logs()
+    assert "a 3-D mission (path3d.*) needs 'remus100'" in runner.logs()
