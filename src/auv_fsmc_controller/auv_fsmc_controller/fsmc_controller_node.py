@@ -60,15 +60,15 @@ class FsmcControllerNode(SuiteNode):
         if self.actuated:
             self.alloc = allocation_from_config(cfg)
             parts = (*PARTS, ros_io.TOPIC_ACTUATORS, *(PARTS3 if self.cfg3 else ()))
+            self.pub_actuators = self.create_publisher(ros_io.JointState,
+                                                       ros_io.TOPIC_ACTUATOR_CMD,
+                                                       ros_io.QOS_PUBLISH)
+            self.actuators_out = ros_io.actuators_msg(0, ALL_STOP)
         if self.cfg3:
             self.law3 = law3_module(self.cfg3["control3d.law"])
             self.law3_params = self.law3.params_from_config({**cfg, **self.cfg3},
                                                             self.alloc.model)
             self.law3_state = self.law3.start(self.law3_params)
-            self.pub_actuators = self.create_publisher(ros_io.JointState,
-                                                       ros_io.TOPIC_ACTUATOR_CMD,
-                                                       ros_io.QOS_PUBLISH)
-            self.actuators_out = ros_io.actuators_msg(0, ALL_STOP)
         self.pub_wrench = self.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH,
                                                 ros_io.QOS_PUBLISH)
         self.pub_gains = self.create_publisher(ros_io.Vector3Stamped, ros_io.TOPIC_GAINS,
