@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The paper's study over DDS: for smc and fsmc, start the nodes (plus the recorder) on a
-# fresh ROS_DOMAIN_ID in lockstep, record runs/<timestamp>/<law>/, evaluate both bags and
-# print the metrics and the path of runs/<timestamp>/report.md.
+# The paper's study over DDS: for smc, fsmc and robust, start the nodes (plus the recorder) on
+# a fresh ROS_DOMAIN_ID in lockstep, record runs/<timestamp>/<law>/, evaluate the bags and
+# print the metrics and the path of runs/<timestamp>/report.md. A 3-D mission's --config
+# (path3d.*: examples/remus/lawnmower.yaml) runs its 3-D laws, robust and pid_los.
 # The first line says how the nodes run (workspace or venv mode, see run_nodes.sh); a failed
 # step prints its exit code and the log lines that say why.
 # usage: scripts/run_study.sh [--config FILE] [--duration S] [--out DIR] [--venv | --workspace]
@@ -47,10 +48,19 @@ else
   done
   [ -n "$domain" ] || { echo "run_study.sh: no free ROS_DOMAIN_ID in 10..100" >&2; exit 1; }
 fi
-for law in smc fsmc robust; do
+# A 3-D mission (path3d.* in the file, docs/guidance3d.md) compares its 3-D laws instead.
+LAWS=(smc fsmc robust); LAWOPT=(--law)
+if (auv_clean_env; "$ROOT/.venv/bin/python" -c "import sys
+from auv_common.config import read_params_file
+from auv_common.params3d import is_3d
+sys.exit(0 if is_3d(read_params_file(sys.argv[1])) else 1)" "$CONFIG") 2>/dev/null; then
+  LAWS=(robust pid_los); LAWOPT=(-p control3d.law:=)
+fi
+for law in "${LAWS[@]}"; do
   echo "study: $law over DDS (ROS_DOMAIN_ID=$domain), recording $OUT/$law" >&2
   start=$EPOCHREALTIME
-  ROS_DOMAIN_ID=$domain "$ROOT/scripts/run_nodes.sh" --config "$CONFIG" --law "$law" \
+  lawarg=("${LAWOPT[0]}" "${LAWOPT[1]:-}$law")
+  ROS_DOMAIN_ID=$domain "$ROOT/scripts/run_nodes.sh" --config "$CONFIG" "${lawarg[@]}" \
       --record "$OUT/$law" --log-dir "$OUT/log/$law" "--$AUV_RUN_MODE" "${ARGS[@]}" \
       >"$OUT/$law.log" 2>&1 &
   CHILD=$!
@@ -81,7 +91,8 @@ rc=0
 # sensors (remus100) and the nearest-point errors
 EVAL_ARGS=()
 [ "$CONFIG" = "$ROOT/src/auv_bringup/config/paper_scenario.yaml" ] || EVAL_ARGS=(--config "$CONFIG")
-(auv_clean_env; exec "$ROOT/.venv/bin/auv-evaluate" "$OUT/smc" "$OUT/fsmc" "$OUT/robust" --out "$OUT" \
+BAGS=(); for law in "${LAWS[@]}"; do BAGS+=("$OUT/$law"); done
+(auv_clean_env; exec "$ROOT/.venv/bin/auv-evaluate" "${BAGS[@]}" --out "$OUT" \
    "${EVAL_ARGS[@]}") \
   > "$OUT/metrics_stdout.json" || rc=$?
 [ "$rc" = 0 ] || { echo "study: auv-evaluate failed (exit $rc); its messages are above" >&2; exit 1; }

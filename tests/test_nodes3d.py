@@ -8,13 +8,19 @@ Lockstep only: every window comes from the run itself, not from this machine's s
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
+import yaml
 
 from auv_common import ros_io
 from auv_common.exits import Exit
 from auv_common.params3d import load_config3
 from auv_evaluation.closed_loop3d import run_mission3
+from auv_evaluation.evaluate import main as evaluate_main
+from auv_evaluation.figures3d import FIGURES3
+from auv_evaluation.mission3d import run
 from dds_helpers import ROOT, RUN_NODES, read_mcap
 
 pytestmark = pytest.mark.processes
@@ -68,20 +74,44 @@ def test_3d_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path, law):
                        rtol=0, atol=1e-12)
 
 
+ONE_LEG = {"path3d.lawnmower.legs": 1, "path3d.lawnmower.leg_length": 50.0,
+           "path3d.lawnmower.depths": [10.0]}  # 50 m: 34 s, scored from 20 s
+
+
 def test_a_3d_mission_ends_at_the_step_of_the_in_process_loop(runner, tmp_path):
-    """One 30 m leg of the lawnmower: the sim stops where the virtual target reaches its end,
-    at the in-process loop's last step, and says so on /sim/status."""
-    sets = {"path3d.lawnmower.legs": 1, "path3d.lawnmower.leg_length": 30.0,
-            "path3d.lawnmower.depths": [10.0]}
-    msgs = _run(runner, tmp_path / "bag", "-p", "path3d.lawnmower.legs:=1", "-p",
-                "path3d.lawnmower.leg_length:=30.0", "-p", "path3d.lawnmower.depths:=[10.0]")
-    ref, ending = run_mission3(load_config3(LAWNMOWER, sets), "robust", mode="python")
-    assert ending == "mission complete" and 10.0 < ref["t"][-1] < 40.0
+    """One 50 m leg of the lawnmower: the sim stops where the virtual target reaches its end,
+    at the in-process loop's last step, and says so on /sim/status; auv-evaluate --config
+    scores the bag's leg as auv-mission3d scores the in-process run, and draws its figures."""
+    bag = tmp_path / "bag"
+    msgs = _run(runner, bag, *[a for k, v in ONE_LEG.items()
+                               for a in ("-p", f"{k}:={json.dumps(v)}")])
+    cfg = load_config3(LAWNMOWER, ONE_LEG)
+    ref, ending = run_mission3(cfg, "robust", mode="python")
+    assert ending == "mission complete" and 20.0 < ref["t"][-1] < 60.0
     stamps = sorted(_by_stamp(msgs, ros_io.TOPIC_STATE_TRUE, ros_io.state6_from_msg))
     assert stamps[-1] == int(round(ref["t"][-1] * 1e9)) and len(stamps) == len(ref["t"])
     status = [m.data for _, m in msgs[ros_io.TOPIC_STATUS]]
     assert status[-1].startswith("done: mission complete at waypoint 1 at t = "
                                  f"{ref['t'][-1]:.2f} s"), status
+    out = tmp_path / "eval"
+    assert evaluate_main([str(bag), "--out", str(out)]) == 2  # a 3-D bag needs its file
+    tmp_cfg = tmp_path / "one_leg.yaml"
+    doc = yaml.safe_load(LAWNMOWER.read_text())
+    doc["/**"]["ros__parameters"]["path3d"]["lawnmower"].update(
+        legs=1, leg_length=50.0, depths=[10.0])
+    tmp_cfg.write_text(yaml.safe_dump(doc))
+    assert evaluate_main([str(bag), "--out", str(out), "--config", str(tmp_cfg)]) == 0
+    (got,) = json.loads((out / "metrics.json").read_text())
+    _, mission = run(cfg, "robust")
+    assert got["law"] == "robust" and got["final_status"].startswith("done: mission complete")
+    (leg,) = got["legs"]
+    (want,) = mission["legs"]
+    assert want["scored"] > 10.0 and leg.keys() == want.keys()
+    for key, value in want.items():
+        assert leg[key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+    for png in FIGURES3:
+        assert (out / png).read_bytes()[:4] == b"\x89PNG", png
+    assert "| 0 | 20.0 |" in (out / "report.md").read_text()
 
 
 def test_a_3d_file_on_the_papers_vehicle_stops_naming_plant_model(runner, tmp_path):

@@ -189,6 +189,26 @@ def test_a_study_shorter_than_t_ss_evaluates_its_second_half(runner, tmp_path):
     assert report.count("the steady-state window is clamped to the run's second half") == 3
 
 
+def test_a_3d_missions_study_compares_its_3d_laws(runner, tmp_path):
+    """run_study.sh --config examples/remus/lawnmower.yaml --duration 25: robust and pid_los
+    over DDS, their bags evaluated leg by leg (leg 0 scored from 20 s), the 3-D figures."""
+    import json
+
+    out = tmp_path / "study"
+    config = ROOT / "examples" / "remus" / "lawnmower.yaml"
+    p = run(runner, "study", [RUN_STUDY, "--config", config, "--duration", "25", "--out", out],
+            300)
+    assert p.rc == 0, runner.logs()
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert [m["law"] for m in metrics] == ["robust", "pid_los"]
+    for m in metrics:
+        assert m["legs"][0]["t_start"] == 20.0 and m["worst_leg"]["legs_scored"] == 1.0, m
+    robust, pid = (m["worst_leg"] for m in metrics)
+    assert robust["max_cross_track"] < pid["max_cross_track"]
+    for png in ("track3d.png", "mission3d.png", "actuators3d.png"):
+        assert f"]({png})" in (out / "report.md").read_text(), png
+
+
 # ------------------------------------------------------------------ venv mode in a ROS shell
 
 

@@ -25,11 +25,12 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from auv_common import health, ros_io
-from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from auv_common.ros_runtime import SuiteNode, declare_3d, declare_and_validate, run_node
 
 # Parameters stored in the bag's metadata custom_data (auv.<name>) for the evaluator.
 RUN_INFO = ("controller.law", "scenario.duration", "scenario.t_ss", "sim.dt", "sim.mode",
             "guidance.U_d", "path.type", "plant.model")
+RUN_INFO3 = ("path3d.type", "control3d.law")  # ... and a 3-D mission's (auv_common.params3d)
 
 
 # Topics every node (this recorder too) publishes whatever the run does: not "receiving".
@@ -86,6 +87,8 @@ class RecorderNode(SuiteNode):
                  wait_for: tuple[str, ...] = ()) -> None:
         super().__init__("recorder")
         run_info = declare_and_validate(self, RUN_INFO)
+        cfg3 = declare_3d(self)  # a 3-D mission: its path type and law too
+        run_info.update({k: cfg3[k] for k in RUN_INFO3 if cfg3})
         diagnostics = declare_and_validate(self, ("diagnostics",))
         self.bag = BagWriter(out, ros_io.SUITE_TOPICS,
                              {f"auv.{k}": str(v) for k, v in run_info.items()})

@@ -42,6 +42,7 @@ TOPIC_EVENTS = "/suite/events"
 TOPIC_STATE_TRUE = "/auv/state_true"  # a vehicle with sensors (remus100): the true state
 TOPIC_ACTUATOR_CMD = "/cmd/actuators"
 TOPIC_ACTUATORS = "/auv/actuators"
+TOPIC_HORIZONTAL_ERROR = "/guidance/horizontal_error"  # a 3-D mission's (auv_common.ros_io)
 ACTUATOR_NAMES = ("rudder", "stern_plane", "propeller")
 VERTICAL = ("x", "z", "theta", "u", "w", "q")
 
@@ -96,8 +97,11 @@ EXTRACT = {
     TOPIC_ACTUATORS: (("delta_r", "delta_s", "n", "delta_r_dot", "delta_s_dot"),
                       lambda m: _joints(m, True)),
     TOPIC_ACTUATOR_CMD: (("delta_r_cmd", "delta_s_cmd", "n_cmd"), lambda m: _joints(m, False)),
+    TOPIC_HORIZONTAL_ERROR: (("y_e", "chi_e", "beta"), lambda m: (m.point.x, m.point.y,
+                                                                 m.point.z)),
 }
-ACTUATED = (TOPIC_STATE_TRUE, TOPIC_ACTUATORS, TOPIC_ACTUATOR_CMD)  # columns only where present
+# columns only where present: a vehicle with sensors and actuators, a 3-D mission
+ACTUATED = (TOPIC_STATE_TRUE, TOPIC_ACTUATORS, TOPIC_ACTUATOR_CMD, TOPIC_HORIZONTAL_ERROR)
 # topics whose values depend on the frames' convention -> the frame ids their header holds
 ODOMETRY_IDS, WRENCH_IDS = ("header.frame_id", "child_frame_id"), ("header.frame_id",)
 CONVERTED = {TOPIC_STATE: ODOMETRY_IDS, TOPIC_STATE_TRUE: ODOMETRY_IDS, TOPIC_WRENCH: WRENCH_IDS}
@@ -388,6 +392,36 @@ def read_bag(path: str | Path, recover: bool = False, require: bool = True,
     if missing and require:
         raise BagError(f"{path}: topic {missing[0]} missing or empty")
     return out
+
+
+STATE6 = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+
+
+def read_state6(path: str | Path, topic: str, frames: fr.Convention | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """(stamps ns, n x 12) of the nav_msgs/Odometry topic ``topic`` of a bag as 6-DOF states
+    (:data:`STATE6`, ZYX attitude) in NED / FRD, one row per stamp: what a 3-D mission's
+    evaluation reads (auv_evaluation.evaluate3d); frames as :func:`read_bag`."""
+    path = Path(path)
+    out = BagContents(path, frames, {TOPIC_STATE: topic})
+    rows: dict[int, tuple[float, ...]] = {}
+    try:
+        with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+            conns = [c for c in reader.connections if c.topic == topic]
+            for conn, _, raw in reader.messages(connections=conns):
+                m = reader.deserialize(raw, conn.msgtype)
+                out.to_ned(TOPIC_STATE if topic != TOPIC_STATE_TRUE else topic, m)
+                pos, o = m.pose.pose.position, m.pose.pose.orientation
+                lin, ang = m.twist.twist.linear, m.twist.twist.angular
+                rows[_stamp(m)] = (pos.x, pos.y, pos.z, *euler_zyx(o.w, o.x, o.y, o.z),
+                                   lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+    except BagError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - rosbags raises many types for damaged bags
+        raise BagError(f"{path}: cannot read bag ({_reason(exc)})") from None
+    stamps = sorted(rows)
+    return (np.array(stamps, dtype=np.int64),
+            np.array([rows[k] for k in stamps], dtype=float).reshape(len(stamps), 12))
 
 
 def series(contents: BagContents, topic: str) -> tuple[np.ndarray, np.ndarray]:

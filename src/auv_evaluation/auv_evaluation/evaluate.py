@@ -32,8 +32,9 @@ from typing import Any, Mapping
 import numpy as np
 import yaml
 
-from auv_common.config import ConfigError, load_params_file
+from auv_common.config import ConfigError, load_params_file, read_params_file
 from auv_common.events import parse_parameter_change
+from auv_common.params3d import is_3d, load_config3
 from auv_common.paths import frenet_errors, path_from_config, path_point
 from auv_evaluation.against_path import side_by_side, state_wrench_evaluation
 from auv_evaluation.bag import (
@@ -47,6 +48,7 @@ from auv_evaluation.bag import (
     stamp_gaps,
     trajectory,
 )
+from auv_evaluation.evaluate3d import is_3d_bag, main3
 from auv_evaluation.metrics import (
     actuator_metrics,
     compute_metrics,
@@ -204,6 +206,13 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     rename = {args.state_topic: TOPIC_STATE, args.wrench_topic: TOPIC_WRENCH}
     cfg = None
+    try:
+        three_d = args.config is not None and is_3d(read_params_file(args.config))
+    except ConfigError as exc:
+        print(f"auv-evaluate: {exc}", file=sys.stderr)
+        return 2
+    if three_d or args.config is None and any(is_3d_bag(b) for b in args.bags):
+        return _main3(args, rename)
     if args.config is not None:
         try:
             cfg = load_params_file(args.config)
@@ -256,6 +265,26 @@ def main(argv: list[str] | None = None) -> int:
                               "SMC vs FSMC: variable-depth path following over DDS", notes)
         print(f"report: {report}")
     print(json.dumps(all_metrics, indent=2))
+    return 0
+
+
+def _main3(args: argparse.Namespace, rename: Mapping[str, str]) -> int:
+    """auv-evaluate on 3-D missions (auv_evaluation.evaluate3d): needs the params file."""
+    if args.config is None:
+        print(f"auv-evaluate: {args.bags[0]} is a 3-D mission's bag: give --config FILE, the "
+              "params file of the mission (its path3d.* give the path and the legs)",
+              file=sys.stderr)
+        return 2
+    try:
+        cfg = load_config3(args.config)
+        results = main3(args.bags, args.out, cfg, not args.no_figures, rename, args.frames)
+    except (ConfigError, BagError) as exc:
+        print(f"auv-evaluate: {exc}", file=sys.stderr)
+        return 2
+    if not args.no_figures:
+        print(f"report: {args.out / 'report.md'}")
+    print(json.dumps([{k: m[k] for k in ("law", "final_status", "t_end", "worst_leg")}
+                      for m in results], indent=2))
     return 0
 
 

@@ -23,6 +23,7 @@ from auv_common.params3d import LAWS3, load_config3
 from auv_common.paths3d import WaypointPath3, lawnmower_legs
 from auv_evaluation.closed_loop import COMPLETE, ENDINGS
 from auv_evaluation.closed_loop3d import leg_metrics, path_metrics, setup3, simulate3
+from auv_evaluation.figures3d import figures3
 from auv_evaluation.offline import set_overrides
 
 # A mission's scalar metrics (the worst scored leg's, docs/guidance3d.md) and the targets a
@@ -105,40 +106,10 @@ def table(result: dict[str, Any]) -> str:
             f"| {m['leg']} | {m['t_start']:.1f} | {m['scored']:.1f} | "
             f"{m['max_cross_track']:.4f} | {m['max_depth_error']:.4f} | "
             f"{m['rms_cross_track']:.4f} | {m['rms_depth_error']:.4f} | "
-            f"{np.degrees(m['max_rudder']):.2f} | {np.degrees(m['max_stern']):.2f} | "
-            f"{max(m['rudder_at_limit'], m['stern_at_limit']):.1%} |")
+            + (f"{np.degrees(m['max_rudder']):.2f} | {np.degrees(m['max_stern']):.2f} | "
+               f"{max(m['rudder_at_limit'], m['stern_at_limit']):.1%} |"
+               if m["max_rudder"] is not None else "— | — | — |"))
     return "\n".join(lines)
-
-
-def figure(trajs: dict[str, dict[str, np.ndarray]], out: Path) -> Path:
-    """Top view, depth and the errors of each law, one PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(2, 2, figsize=(12, 8))
-    first = next(iter(trajs.values()))
-    ax[0, 0].plot(first["y_F"], first["x_F"], "k--", lw=1, label="path")
-    for law, tr in trajs.items():
-        ax[0, 0].plot(tr["y"], tr["x"], lw=1, label=law)
-        ax[0, 1].plot(tr["t"], tr["z"], lw=1, label=law)
-        ax[1, 0].plot(tr["t"], tr["y_e"], lw=1, label=law)
-        ax[1, 1].plot(tr["t"], tr["z_e"], lw=1, label=law)
-    ax[0, 1].plot(first["t"], first["z_F"], "k--", lw=1, label="path at s")
-    ax[0, 0].set(xlabel="east [m]", ylabel="north [m]", title="track")
-    ax[0, 1].set(xlabel="t [s]", ylabel="depth [m]", title="depth")
-    ax[0, 1].invert_yaxis()
-    ax[1, 0].set(xlabel="t [s]", ylabel="y_e [m]", title="cross-track error")
-    ax[1, 1].set(xlabel="t [s]", ylabel="z_e [m]", title="vertical-track error")
-    for a in ax.flat:
-        a.grid(True, alpha=0.3)
-        a.legend(fontsize=8)
-    fig.tight_layout()
-    path = out / "mission3d.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -171,7 +142,9 @@ def main(argv: list[str] | None = None) -> int:
             np.savetxt(args.out / f"trajectory_{law}.csv", np.column_stack([tr[k] for k in names]),
                        delimiter=",", header=",".join(names), comments="")
         if not args.no_figures:
-            figure(trajs, args.out)
+            su = setup3(cfg, laws[0], duration=0.0)
+            figures3(trajs, su.path, args.out, (su.sim.model.delta_max_r,
+                                                su.sim.model.delta_max_s))
     return Exit.OK
 
 
