@@ -15,12 +15,14 @@ import pytest
 import yaml
 
 from auv_common import ros_io
+from auv_common.config import read_params_file
 from auv_common.exits import Exit
 from auv_common.params3d import load_config3
 from auv_evaluation.closed_loop3d import run_mission3
 from auv_evaluation.evaluate import main as evaluate_main
 from auv_evaluation.figures3d import FIGURES3
 from auv_evaluation.mission3d import run
+from auv_live.scene import path3_from_run
 from dds_helpers import ROOT, RUN_NODES, read_mcap
 
 pytestmark = pytest.mark.processes
@@ -68,6 +70,18 @@ def test_3d_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path, law):
         assert set(answered) <= set(vals), topic
         diff = max(abs(vals[k] - ref[col][i]) for i, k in enumerate(answered))
         assert diff <= 1e-12 * max(1.0, float(np.max(np.abs(ref[col])))), (topic, diff)
+    # the live view's scene in 3-D: the vehicle where /auv/state puts it, y and heading too
+    meas = _by_stamp(msgs, ros_io.TOPIC_STATE, ros_io.state6_from_msg)
+    markers = [(ros_io.stamp_ns(m.markers[0].header.stamp), m.markers[0].pose)
+               for _, m in msgs[ros_io.TOPIC_SCENE_MARKERS]]
+    assert len(markers) >= 50  # 20 Hz of 3 s
+    for k, pose in markers:
+        assert (pose.position.x, pose.position.y, pose.position.z) == meas[k][:3]
+    assert abs(markers[0][1].position.y - 2.0) < 0.5  # starts 2 m to starboard
+    (path_msg,) = [m for _, m in msgs[ros_io.TOPIC_SCENE_PATH]]
+    step = read_params_file(LAWNMOWER)["scene.path_step"]  # auv_live's, not the core's
+    assert len(path_msg.poses) == len(path3_from_run({
+        **load_config3(LAWNMOWER), "scenario.duration": duration, "scene.path_step": step}))
     pose = _by_stamp(msgs, ros_io.TOPIC_TARGET_POSE, lambda m: m.pose.position)
     target = np.array([(pose[k].x, pose[k].y, pose[k].z) for k in answered])
     assert np.allclose(target, np.column_stack([ref[c][:-1] for c in ("x_F", "y_F", "z_F")]),

@@ -541,6 +541,34 @@ def path_msg(t_ns: int, points: Sequence[tuple[float, float, float]]) -> PathMsg
     return m
 
 
+def path3_msg(t_ns: int, points: Sequence[tuple[float, float, float, float, float]]
+              ) -> PathMsg:
+    """nav_msgs/Path in FRAME_WORLD of a 3-D path's (x_F, y_F, z_F, chi_F, nu_F) samples,
+    poses along the tangent."""
+    m = PathMsg()
+    m.header.frame_id = FRAME_WORLD
+    set_stamp(m.header.stamp, t_ns)
+    for x_F, y_F, z_F, chi_F, nu_F in points:
+        pose = _stamped(PoseStamped, t_ns, FRAME_WORLD)
+        p, o = pose.pose.position, pose.pose.orientation
+        p.x, p.y, p.z = float(x_F), float(y_F), float(z_F)
+        o.w, o.x, o.y, o.z = quaternion_zyx(0.0, nu_F, chi_F)
+        m.poses.append(pose)
+    return m
+
+
+def _hull_quaternion(q, phi: float, theta: float, psi: float) -> None:
+    """The body attitude (ZYX) followed by a quarter turn about y, in place: a cylinder's
+    axis (its z) onto the body x axis. In the vertical plane (phi = psi = 0) the pitch
+    alone, theta + pi/2."""
+    if phi == 0.0 and psi == 0.0:
+        _pitch_quaternion(q, theta + 0.5 * math.pi)
+        return
+    aw, ax, ay, az = quaternion_zyx(phi, theta, psi)
+    c = s = math.sqrt(0.5)  # quarter turn about y: (c, 0, s, 0)
+    q.w, q.x, q.y, q.z = aw * c - ay * s, ax * c - az * s, aw * s + ay * c, ax * s + az * c
+
+
 _SCENE_COLOURS = {"vehicle": (1.0, 0.8, 0.1), "target": (0.9, 0.2, 0.2),
                   "los": (0.2, 0.9, 0.3), "aim": (0.2, 0.9, 0.3)}
 SCENE_MARKER_IDS = {"vehicle": 0, "target": 1, "los": 2, "aim": 3}
@@ -575,11 +603,13 @@ def fill_scene_markers(msg: MarkerArray, t_ns: int, scene) -> MarkerArray:
     for m in msg.markers:
         set_stamp(m.header.stamp, t_ns)
     vehicle.pose.position.x, vehicle.pose.position.z = scene.x, scene.z
-    _pitch_quaternion(vehicle.pose.orientation, scene.theta + 0.5 * math.pi)
+    _hull_quaternion(vehicle.pose.orientation, scene.phi, scene.theta, scene.psi)
     target.pose.position.x, target.pose.position.z = scene.x_F, scene.z_F
     aim.pose.position.x, aim.pose.position.z = scene.x_aim, scene.z_aim
     start, end = los.points
     start.x, start.z, end.x, end.z = scene.x, scene.z, scene.x_aim, scene.z_aim
+    vehicle.pose.position.y, target.pose.position.y = scene.y, scene.y_F  # 0: vertical plane
+    aim.pose.position.y, start.y, end.y = scene.y_aim, scene.y, scene.y_aim
     return msg
 
 

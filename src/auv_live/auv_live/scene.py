@@ -14,10 +14,11 @@ bag of one is played by auv-replay, which converts ENU / FLU (REP-103) to NED / 
 from __future__ import annotations
 
 import math
-from typing import Mapping, NamedTuple, Sequence
+from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 from auv_common.numerics import wrap_angle
 from auv_common.paths import Path, frenet_errors, path_from_config
+from auv_common.paths3d import track_errors
 
 
 class Scene(NamedTuple):
@@ -31,6 +32,11 @@ class Scene(NamedTuple):
     s_e: float  # m, |P - P_F| = sqrt(x_e^2 + z_e^2)
     nu_e: float  # rad, theta - alpha - nu_F, wrapped
     U_e: float  # m/s, U - U_d
+    y: float = 0.0  # m, east: a 3-D mission's (scene3_of); 0 in the vertical plane
+    phi: float = 0.0  # rad, roll
+    psi: float = 0.0  # rad, heading
+    y_F: float = 0.0  # m
+    y_aim: float = 0.0  # m
 
 
 def path_samples(path: Path, s_lo: float, s_hi: float, step: float
@@ -67,6 +73,25 @@ def scene_of(path: Path, state: Sequence[float], s: float, x_F: float, z_F: floa
                  math.sqrt(u * u + w * w) - U_d)
 
 
+def scene3_of(path: Any, state: Sequence[float], s: float, x_F: float, z_F: float,
+              delta: float, U_d: float) -> Scene:
+    """The scene of one stamp of a 3-D mission from its 6-DOF state (x, y, z, phi, theta,
+    psi, u, v, w, p, q, r) and virtual target: the aim point Delta ahead of the vehicle's
+    projection on the path tangent at P_F (the horizontal LOS look-ahead), s_e the 3-D
+    distance to P_F, nu_e in the vertical plane, U_e of the speed through the water."""
+    x, y, z, phi, theta, psi, u, v, w = state[:9]
+    p = path.point(s)._replace(x_F=x_F, z_F=z_F)  # the tangent at s, the target as sent
+    x_e = track_errors(p, x, y, z)[0]
+    ahead = x_e + delta
+    tx, ty, tz = p.c_nu * p.c_chi, p.c_nu * p.s_chi, -p.s_nu  # unit tangent, NED
+    dx, dy, dz = x - x_F, y - p.y_F, z - z_F
+    return Scene(x, z, theta, x_F, z_F, x_F + ahead * tx, z_F + ahead * tz,
+                 math.sqrt(dx * dx + dy * dy + dz * dz),
+                 wrap_angle(theta - math.atan2(w, u) - p.nu_F),
+                 math.sqrt(u * u + v * v + w * w) - U_d, y, phi, psi, p.y_F,
+                 p.y_F + ahead * ty)
+
+
 class SceneSampler:
     """Joins states and virtual targets by stamp; yields a Scene once per sample period.
 
@@ -76,8 +101,9 @@ class SceneSampler:
     """
 
     def __init__(self, path: Path, rate: float, delta_z: float, U_d: float,
-                 pending_max: int) -> None:
+                 pending_max: int, scene: Callable[..., Scene] = scene_of) -> None:
         self.path = path
+        self.scene = scene  # scene_of, or scene3_of on a 3-D mission
         self.run_path = path  # the params file's: what a new run starts on
         self.switch: tuple[int, Path] | None = None  # a mission, from the stamp it was taken
         # stamps of one stream held for their partner, at most: the history the writers keep
@@ -128,7 +154,7 @@ class SceneSampler:
         self.last_ns = t_ns
         self.next_ns = (t_ns // self.period_ns + 1) * self.period_ns
         self._drop_before(self.next_ns)
-        return scene_of(self.path, state, s, x_F, z_F, self.delta_z, self.U_d)
+        return self.scene(self.path, state, s, x_F, z_F, self.delta_z, self.U_d)
 
     def _drop_before(self, t_ns: int) -> None:
         self.states = {k: v for k, v in self.states.items() if k >= t_ns}
@@ -141,6 +167,31 @@ def sampler_from_config(cfg: Mapping[str, object], pending_max: int) -> SceneSam
     return SceneSampler(path_from_config(cfg), float(cfg["scene.rate"]),
                         float(cfg["guidance.delta_z"]), float(cfg["guidance.U_d"]),
                         pending_max)
+
+
+def sampler3_from_config(cfg: Mapping[str, object], pending_max: int) -> SceneSampler:
+    """A SceneSampler on the 3-D path of a config with path3d.* (scene3_of, the horizontal
+    look-ahead guidance3d.delta_h)."""
+    from auv_common.params3d import path3_from_config
+
+    return SceneSampler(path3_from_config(cfg), float(cfg["scene.rate"]),
+                        float(cfg["guidance3d.delta_h"]), float(cfg["guidance.U_d"]),
+                        pending_max, scene3_of)
+
+
+def path3_from_run(cfg: Mapping[str, object]) -> list[tuple[float, float, float, float, float]]:
+    """(x_F, y_F, z_F, chi_F, nu_F) samples of a 3-D mission's path over the span a run
+    reaches (up to the path's end)."""
+    from auv_common.params3d import path3_from_config
+
+    path = path3_from_config(cfg)
+    s_lo, s_hi = path_span(float(cfg["guidance.s0"]), float(cfg["guidance.U_d"]),
+                           float(cfg["scenario.duration"]))
+    s_hi = min(s_hi, getattr(path, "length", math.inf))
+    step = float(cfg["scene.path_step"])
+    n = max(1, int(math.floor((s_hi - s_lo) / step + 1e-9))) + 1
+    pts = [path.point(min(s_lo + i * step, s_hi)) for i in range(n)]
+    return [(p.x_F, p.y_F, p.z_F, p.chi_F, p.nu_F) for p in pts]
 
 
 def path_from_run(cfg: Mapping[str, object]) -> list[tuple[float, float, float]]:

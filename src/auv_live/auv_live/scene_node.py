@@ -4,7 +4,9 @@ Publishes /scene/path (nav_msgs/Path, transient local) once at start, and, at
 ``scene.rate`` Hz of sim time, /scene/markers (visualization_msgs/MarkerArray: hull-sized
 vehicle along its pitch, virtual target, LOS line to the aim point) and /scene/errors
 (s_e, nu_e, U_e), all in world_ned, from /auv/state and /guidance/virtual_target of one
-stamp. Nothing in the loop waits for it. To keep its CPU off the loop's shared cores
+stamp. On a 3-D mission (path3d.*) the path, the vehicle (its full attitude), its target and
+the LOS aim point are drawn in 3-D (auv_live.scene.scene3_of). Nothing in the loop waits for
+it. To keep its CPU off the loop's shared cores
 (docs/benchmarks.md, live view) it takes both inputs as raw CDR in batches every
 ``POLL_PERIOD`` s of wall time (auv_live.readers: no executor dispatch per message), merges
 them in stamp order, reads each stamp off the bytes and decodes only the messages a sample
@@ -26,10 +28,16 @@ from rclpy.subscription import Subscription
 from auv_common import events, ros_io
 from auv_common.config import ConfigError
 from auv_common.paths import WaypointPath
-from auv_common.ros_runtime import SuiteNode, declare_and_validate, run_node
+from auv_common.ros_runtime import SuiteNode, declare_3d, declare_and_validate, run_node
 from auv_live.params import SCHEMA_WITH_LIVE
 from auv_live.readers import PolledReaders, by_stamp, on_wall_time, take_all
-from auv_live.scene import path_from_run, path_samples, sampler_from_config
+from auv_live.scene import (
+    path3_from_run,
+    path_from_run,
+    path_samples,
+    sampler3_from_config,
+    sampler_from_config,
+)
 
 PARAMS = ("scene", "path", "guidance.s0", "guidance.U_d", "guidance.delta_z",
           "scenario.duration", "plant.model", "diagnostics")
@@ -42,7 +50,11 @@ class SceneNode(SuiteNode):
         super().__init__("scene_node")
         on_wall_time(self)  # sim time comes in the stamps; its timer is wall time
         cfg = declare_and_validate(self, PARAMS, SCHEMA_WITH_LIVE)
-        self.sampler = sampler_from_config(cfg, ros_io.QOS_PUBLISH.depth)
+        cfg3 = declare_3d(self)  # a 3-D mission: its path, the 6-DOF vehicle and target
+        cfg.update(cfg3)
+        self.three_d = bool(cfg3)
+        self.sampler = (sampler3_from_config if cfg3 else sampler_from_config)(
+            cfg, ros_io.QOS_PUBLISH.depth)
         self.six_dof = cfg["plant.model"] != "paper"
         pubs = {topic: self.create_publisher(msg_type, topic, ros_io.qos_for(topic, "publish"))
                 for topic, msg_type in ros_io.SCENE_TOPICS.items()}
@@ -51,9 +63,9 @@ class SceneNode(SuiteNode):
         self.markers = ros_io.new_scene_markers(cfg["scene.hull_length"],
                                                 cfg["scene.hull_diameter"])
         self.errors = ros_io.scene_errors_msg()
-        samples = path_from_run(cfg)
+        samples = path3_from_run(cfg) if cfg3 else path_from_run(cfg)
         self.pub_path = pubs[ros_io.TOPIC_SCENE_PATH]
-        self.pub_path.publish(ros_io.path_msg(0, samples))
+        self.pub_path.publish((ros_io.path3_msg if cfg3 else ros_io.path_msg)(0, samples))
         self.radius, self.path_step = cfg["path.waypoints.radius"], cfg["scene.path_step"]
         self.missions: list[WaypointPath] = []  # received and valid, newest last
         self.taken: list[events.MissionTaken] = []  # the guidance's lines not matched yet
@@ -127,7 +139,8 @@ class SceneNode(SuiteNode):
                     ros_io.state_in_suite_frames(msg)
                 except ValueError:
                     continue  # the guidance and controller reject it and say so
-                scene = self.sampler.add_state(t_ns, ros_io.vertical_from_msg(msg, self.six_dof))
+                scene = self.sampler.add_state(t_ns, ros_io.state6_from_msg(msg) if self.three_d
+                                               else ros_io.vertical_from_msg(msg, self.six_dof))
             else:
                 p = deserialize_message(data, ros_io.PointStamped).point
                 scene = self.sampler.add_target(t_ns, p.y, p.x, p.z)
