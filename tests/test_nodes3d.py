@@ -9,6 +9,7 @@ Lockstep only: every window comes from the run itself, not from this machine's s
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -134,3 +135,33 @@ def test_a_3d_file_on_the_papers_vehicle_stops_naming_plant_model(runner, tmp_pa
     assert runner.wait(p, 120), runner.logs()
     assert p.rc == Exit.BAD_CONFIG, runner.logs()
     assert "a 3-D mission (path3d.*) needs 'remus100'" in runner.logs()
+
+
+def test_a_3d_bag_replays_into_an_equal_bag(runner, tmp_path):
+    """auv-replay of a 3-D mission's bag into a recorder: every replayed topic, the 3-D
+    guidance's included, comes through, and the copy reads as the same 3-D trajectory."""
+    import sys
+
+    from auv_common.ros_io import NOT_REPLAYED
+    from auv_evaluation.bag import read_bag
+    from auv_evaluation.evaluate3d import evaluate_bag3
+
+    bin_dir = Path(sys.executable).parent
+    bag, copy = tmp_path / "bag", tmp_path / "copy"
+    _run(runner, bag, "--duration", "3")
+    rec = runner.start("recorder", [bin_dir / "recorder", "--out", copy, "--ros-args",
+                                    "--params-file", LAWNMOWER])
+    rep = runner.start("replay", [bin_dir / "auv-replay", bag, "--rate", "1",
+                                  "--wait-subscribers", "1"])
+    assert runner.wait(rep, 120) and rep.rc == 0, runner.logs()
+    assert runner.wait(rec, 60) and rec.rc == 0, runner.logs()
+    a, b = read_bag(bag), read_bag(copy)
+    skip = {"/diagnostics": 0, **dict.fromkeys(NOT_REPLAYED, 0)}
+    assert {**b.counts, **skip} == {**a.counts, **skip}
+    for topic in ros_io.GUIDANCE3_TOPICS:
+        assert a.counts[topic] == 301, topic
+    cfg = load_config3(LAWNMOWER)
+    (_, ta), (_, tb) = evaluate_bag3(bag, cfg, "a"), evaluate_bag3(copy, cfg, "b")
+    assert ta.keys() == tb.keys() and len(ta["t"]) == 301
+    for col in ta:
+        assert np.array_equal(ta[col], tb[col]), col
