@@ -1,5 +1,5 @@
 """auv-campaign on a 3-D mission (examples/remus/lawnmower_campaign.yaml): the draws of the
-REMUS campaign on the lawnmower's base, both 3-D laws on the same draws, trial k equal to
+REMUS campaign on the lawnmower's base, every 3-D law on the same draws, trial k equal to
 auv-mission3d of the command the report prints for it, success by the per-leg targets with
 the mission's end required, and the report's 3-D columns."""
 
@@ -33,8 +33,9 @@ def records(campaign):
     return [r for c in plan_chunks(campaign, 3) for r in run_chunk(c)]
 
 
-def test_a_3d_base_runs_both_3d_laws_on_the_remus_draws(campaign):
-    assert campaign.laws == ("robust", "pid_los") and scoring(campaign.base).kind == "3d"
+def test_a_3d_base_runs_every_3d_law_on_the_remus_draws(campaign):
+    assert campaign.laws == ("robust", "pid_los", "smc", "fsmc")
+    assert scoring(campaign.base).kind == "3d"
     assert campaign.base["path3d.type"] == "lawnmower"
     draw = campaign.draw(2)
     assert 0.0 <= draw["current.speed"] <= 0.5 and abs(draw["current.direction"]) <= math.pi
@@ -45,7 +46,7 @@ def test_a_3d_base_runs_both_3d_laws_on_the_remus_draws(campaign):
 
 
 def test_trial_k_equals_auv_mission3d_of_its_printed_command(campaign, records, tmp_path):
-    assert len(records) == 6
+    assert len(records) == 12
     for r in records:
         argv = shlex.split(offline_command(campaign, r["trial"], r["law"]))
         assert argv[0] == "auv-mission3d"
@@ -74,9 +75,9 @@ def test_a_mission_that_does_not_reach_its_end_fails(records):
 
 
 def test_a_2d_law_on_a_3d_base_is_named(tmp_path):
-    with pytest.raises(CampaignError, match="law: expected one of all, robust, pid_los for a "
-                                            "3D base, got 'fsmc'"):
-        load_campaign(EXAMPLE, law="fsmc")
+    with pytest.raises(CampaignError, match="law: expected one of all, robust, pid_los, smc, "
+                                            "fsmc for a 3D base, got 'smc_bl'"):
+        load_campaign(EXAMPLE, law="smc_bl")
     with pytest.raises(CampaignError, match="got 'pid_los'"):
         load_campaign(ROOT / "examples" / "remus" / "robustness.yaml", law="pid_los")
 
@@ -87,7 +88,7 @@ def test_the_report_judges_by_the_legs_targets(tmp_path, capsys):
                           "--no-progress"]) == 0
     doc = json.loads((out / "campaign.json").read_text())
     assert doc["campaign"]["spec_bounds"] == BOUNDS3 and doc["campaign"]["spec_inclusive"]
-    assert {r["law"] for r in doc["trials"]} == {"robust", "pid_los"}
+    assert {r["law"] for r in doc["trials"]} == {"robust", "pid_los", "smc", "fsmc"}
     assert set(METRICS3) <= set(doc["trials"][0])
     md = (out / "campaign.md").read_text()
     for text in ("## Success rate against the 3-D mission's targets", "cross-track ≤ 0.1 m",

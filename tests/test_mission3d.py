@@ -12,6 +12,7 @@ from auv_common.params3d import NAMESPACES3, SCHEMA3, load_config3
 from auv_common.paths3d import WaypointPath3
 from auv_evaluation.closed_loop3d import leg_line_errors, run_mission3
 from auv_evaluation.mission3d import main, run
+from auv_fsmc_controller.laws3d import LAW3_NAMES
 from dds_helpers import ROOT
 
 LAWNMOWER = ROOT / "examples" / "remus" / "lawnmower.yaml"
@@ -22,7 +23,7 @@ def cfg():
     return load_config3(LAWNMOWER)
 
 
-@pytest.mark.parametrize("law", ["robust", "pid_los"])
+@pytest.mark.parametrize("law", LAW3_NAMES)
 def test_compiled_3d_loop_equals_the_interpreted_source_bit_for_bit(cfg, law):
     a, ea = run_mission3(cfg, law, 30.0, "compiled")
     b, eb = run_mission3(cfg, law, 30.0, "python")

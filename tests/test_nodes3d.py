@@ -42,7 +42,7 @@ def _run(runner, bag, *args):
     return read_mcap(bag)
 
 
-@pytest.mark.parametrize("law", ["robust", "pid_los"])
+@pytest.mark.parametrize("law", ["robust", "pid_los", "smc", "fsmc"])
 def test_3d_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path, law):
     """The bag's true states, the law's yaw moment and the horizontal plane's guidance are
     the in-process loop's (interpreted) to 1e-12, at every one of the run's steps."""

@@ -170,8 +170,9 @@
       alos_bound: 0.3490658503988659  # rad: 20 deg
       alos_omega: 1.2        # rad/s: the MSS LOS observer's K_f + sqrt(K_f), K_f = 0.5
     control3d:
-      law: robust            # robust | pid_los
-      k5: 2.0                # 1/s, robust: yaw rate
+      law: robust            # robust | pid_los | smc | fsmc
+      k5: 2.0                # 1/s, robust, smc, fsmc: yaw rate
+      kappa_r: 0.1           # rad/s^2, smc: yaw switching gain; fsmc: its start
       sigma_gain_h: 1.0      # 1/s^2
       dob_omega_r: 0.3       # rad/s
       tau_r_max: 3.5         # N m: the rudder's at 1.5 m/s, 15 deg

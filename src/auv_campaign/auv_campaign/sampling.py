@@ -7,7 +7,7 @@ A campaign file is YAML::
     seed: 2024
     trials: 1000
     law: both              # smc | fsmc | smc_bl | robust | both (= smc and fsmc) | all (+ robust)
-                           # a 3-D mission's base (path3d.*): robust | pid_los | all
+                           # a 3-D base (path3d.*): robust | pid_los | smc | fsmc | all
     duration: 100.0        # optional, overrides scenario.duration
     overrides:             # optional, fixed dotted parameters for every trial
       controller.tau_q_max: 10000.0

@@ -17,7 +17,7 @@ from auv_common.config import ConfigError, ParamSpec, load_params_file, read_par
 _pos = dict(lo=0.0, lo_open=True)
 _nonneg = dict(lo=0.0)
 
-LAWS3 = ("robust", "pid_los")
+LAWS3 = ("robust", "pid_los", "smc", "fsmc")
 PATHS3 = ("lawnmower", "helix", "waypoints")
 
 SCHEMA3: dict[str, ParamSpec] = {spec.name: spec for spec in (
@@ -69,7 +69,9 @@ SCHEMA3: dict[str, ParamSpec] = {spec.name: spec for spec in (
     ParamSpec("guidance3d.alos_omega", float, "ALOS: bandwidth of the filter giving the "
               "autopilots' angles and rates [rad/s]", **_pos),
     ParamSpec("control3d.law", str, "3-D law", choices=LAWS3),
-    ParamSpec("control3d.k5", float, "robust: yaw-rate gain [1/s]", **_pos),
+    ParamSpec("control3d.k5", float, "robust, smc, fsmc: yaw-rate gain [1/s]", **_pos),
+    ParamSpec("control3d.kappa_r", float, "smc: yaw switching gain; fsmc: its initial value "
+              "[rad/s^2]", **_nonneg),
     ParamSpec("control3d.sigma_gain_h", float, "robust: gain on sigma_h [1/s^2]", **_nonneg),
     ParamSpec("control3d.dob_omega_r", float, "robust: yaw observer bandwidth [rad/s]",
               **_nonneg),

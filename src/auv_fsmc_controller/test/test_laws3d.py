@@ -11,7 +11,8 @@ from auv_fsmc_controller.actuation import (
     allocate3,
     heading_hold,
 )
-from auv_fsmc_controller.laws3d import LAW3_NAMES, law3_module, pid_los, robust
+from auv_fsmc_controller.laws3d import LAW3_NAMES, fsmc, law3_module, pid_los, robust, smc
+from auv_fsmc_controller.laws3d.yaw import yaw_terms
 from auv_vehicles import load_coefficients
 from auv_vehicles.remus100 import remus_params, rudder_yaw_moment, stern_pitch_moment
 
@@ -67,7 +68,7 @@ def test_robust_yaw_pushes_against_sigma_h_and_the_yaw_rate_error():
     p = robust.params_from_config({**paper_config(), **cfg}, MODEL)
     y = (0.0, 0.0, 10.0, 0.0, 0.0, 0.0, 1.5, 0.0, 0.0, 0.0, 0.0, 0.05)
     _, c = robust.step(p, robust.start(p), 0.0, y, Ref(r_d=0.02, sigma_h=0.1))
-    expected = robust.yaw_terms(p, 0.05) + p.m66 * (-2.0 * 0.03 - 1.0 * 0.1)
+    expected = yaw_terms(p.yaw, 0.05) + p.yaw.m66 * (-2.0 * 0.03 - 1.0 * 0.1)
     assert c.tau_r == pytest.approx(expected, rel=1e-12) and c.tau_r < 0.0
     assert c.r_e == pytest.approx(0.03) and c.kappa_r == 0.0
     _, big = robust.step(p, robust.start(p), 0.0, y, Ref(sigma_h=100.0))
@@ -86,7 +87,7 @@ def test_robust_yaw_observer_finds_a_constant_yaw_disturbance():
     for k in range(3000):
         st, c = robust.step(p, st, k * h, (0.0,) * 11 + (r,), Ref())
         st = robust.applied(p, st, c.tau_u, c.tau_q, c.tau_r)
-        r += h * (c.tau_r - robust.yaw_terms(p, r) + d) / p.m66
+        r += h * (c.tau_r - yaw_terms(p.yaw, r) + d) / p.yaw.m66
     assert st.d_r == pytest.approx(d, rel=1e-3) and abs(r) < 1e-3
 
 
@@ -120,3 +121,40 @@ def test_every_3d_law_is_a_module_with_the_interface():
     with pytest.raises(ValueError, match="control3d.law: unknown law 'pid'"):
         law3_module("pid")
     assert math.isfinite(pid_los.steady_propeller(MODEL, 1.5))
+
+
+def _cfg3(**kw: float) -> dict:
+    from auv_common.config import paper_config
+
+    return {**paper_config(), "guidance.U_d": 1.5, "control3d.k5": 2.0,
+            "control3d.kappa_r": 0.1, "control3d.tau_r_max": 3.5, "guidance3d.gamma": 0.05,
+            **kw}
+
+
+def test_smc_yaw_is_eq24s_structure_with_sgn():
+    p = smc.params_from_config(_cfg3(), MODEL)
+    y = (0.0, 0.0, 10.0, 0.0, 0.0, 0.0, 1.5, 0.0, 0.0, 0.0, 0.0, 0.05)
+    for r_d, sign in ((0.02, 1.0), (0.08, -1.0)):
+        _, c = smc.step(p, smc.start(p), 0.0, y, Ref(r_d=r_d, r_d_dot=0.01, sigma_h=0.001))
+        r_e = 0.05 - r_d
+        expected = yaw_terms(p.yaw, 0.05) + p.yaw.m66 * (
+            0.01 - 2.0 * r_e - 0.001 / 0.05 - 0.1 * sign)
+        assert c.tau_r == pytest.approx(expected, rel=1e-12) and c.r_e == pytest.approx(r_e)
+        assert c.kappa_r == 0.1 and not c.saturated_r
+
+
+def test_fsmc_tunes_kappa_r_as_the_pitch_axis_tunes_kappa_q():
+    """The same error sequence on r_e (3-D yaw) and on q_e (the 2-D law's pitch axis) gives
+    the same gain history: one fuzzy rule, eq. (29), the pitch axis's tuning."""
+    from auv_fsmc_controller.laws import fsmc as fsmc2
+
+    cfg = _cfg3(**{"controller.kappa_q": 0.1})
+    p3, p2 = fsmc.params_from_config(cfg, MODEL), fsmc2.params_from_config(cfg)
+    s3, s2 = fsmc.start(p3), fsmc2.start(p2)
+    errors = 0.02 * np.sin(np.arange(60) * 0.3)
+    for k, e in enumerate(errors):
+        t = 0.01 * k
+        s3, c = fsmc.step(p3, s3, t, (0.0,) * 11 + (float(e),), Ref())
+        s2, _ = fsmc2.step(p2, s2, t, (0.0, 10.0, 0.0, 1.5, 0.0, float(e)), Ref())
+        assert c.kappa_r == s2.kappa_q, k
+    assert s3.kappa_r != 0.1  # it moved

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 from typing import Any, Mapping, NamedTuple, Sequence
 
-from auv_common.numerics import clip
 from auv_fsmc_controller.laws.robust import Params as VerticalParams
 from auv_fsmc_controller.laws.robust import State as VerticalState
 from auv_fsmc_controller.laws.robust import applied as vertical_applied
@@ -15,19 +14,16 @@ from auv_fsmc_controller.laws.robust import params_from_config as vertical_param
 from auv_fsmc_controller.laws.robust import start as vertical_start
 from auv_fsmc_controller.laws.robust import step as vertical_step
 from auv_fsmc_controller.laws3d import Control3Output
+from auv_fsmc_controller.laws3d.yaw import YawModel, yaw_model_from_config, yaw_moment
 from auv_fsmc_controller.observer import observer_start, observer_step
-from auv_vehicles.remus100 import RemusParams, yaw_nominal
+from auv_vehicles.remus100 import RemusParams
 
 
 class Params(NamedTuple):
     vertical: VerticalParams
-    m66: float  # kg m^2, nominal yaw inertia
-    d66: float  # N m s, nominal linear yaw damping
-    dr2: float  # N m s^2, nominal quadratic yaw damping
-    k5: float  # 1/s, yaw-rate gain
+    yaw: YawModel
     sigma_gain_h: float  # 1/s^2, lambda_h on sigma_h
     dob_omega_r: float  # rad/s, yaw observer bandwidth
-    tau_r_max: float  # N m
 
 
 class State(NamedTuple):
@@ -41,21 +37,13 @@ class State(NamedTuple):
 
 
 def params_from_config(cfg: Mapping[str, Any], model: RemusParams) -> Params:
-    """The vertical law's parameters, the yaw nominal model fitted to ``model`` at
-    guidance.U_d (remus100.yaw_nominal, +-0.3 rad/s, 41 rates) and control3d.*."""
-    m66, d66, dr2 = yaw_nominal(model, float(cfg["guidance.U_d"]), 0.3, 41)
-    return Params(vertical_params(cfg), m66, d66, dr2,
-                  float(cfg["control3d.k5"]), float(cfg["control3d.sigma_gain_h"]),
-                  float(cfg["control3d.dob_omega_r"]), float(cfg["control3d.tau_r_max"]))
+    """The vertical law's parameters, the yaw model (laws3d.yaw) and control3d.*."""
+    return Params(vertical_params(cfg), yaw_model_from_config(cfg, model),
+                  float(cfg["control3d.sigma_gain_h"]), float(cfg["control3d.dob_omega_r"]))
 
 
 def start(p: Params) -> State:
     return State(vertical_start(p.vertical), False, 0.0, 0.0, 0.0, 0.0, 0.0)
-
-
-def yaw_terms(p: Params, r: float) -> float:
-    """-F_r(x) of the nominal yaw model: d66 r + dr2 |r| r [N m]."""
-    return p.d66 * r + p.dr2 * abs(r) * r
 
 
 def step(p: Params, st: State, t: float, y: Sequence[float], ref: Any
@@ -65,19 +53,16 @@ def step(p: Params, st: State, t: float, y: Sequence[float], ref: Any
     vst, out = vertical_step(p.vertical, st.vertical, t,
                               (y[0], y[2], y[4], y[6], y[8], y[10]), ref)
     r = y[11]
+    m66 = p.yaw.m66
     if st.started:
-        p_r, d_r = observer_step(p.dob_omega_r, p.m66, t - st.t, st.p_r, st.d_r,
+        p_r, d_r = observer_step(p.dob_omega_r, m66, t - st.t, st.p_r, st.d_r,
                                  st.tau_r - st.mF_r, r)
     else:
-        p_r, d_r = observer_start(p.dob_omega_r, p.m66, r), 0.0
-    r_e = r - ref.r_d
-    mF_r = yaw_terms(p, r)
-    tau_r = mF_r + p.m66 * (ref.r_d_dot - p.k5 * r_e - p.sigma_gain_h * ref.sigma_h
-                            - d_r / p.m66)
-    tr = clip(tau_r, -p.tau_r_max, p.tau_r_max)
-    return (State(vst, True, t, p_r, d_r, tr, mF_r),
-            Control3Output(out.tau_u, out.tau_q, tr, out.saturated_u, out.saturated_q,
-                           tr != tau_r, r_e, d_r / p.m66))
+        p_r, d_r = observer_start(p.dob_omega_r, m66, r), 0.0
+    ym = yaw_moment(p.yaw, r, ref.r_d, ref.r_d_dot, p.sigma_gain_h * ref.sigma_h, d_r / m66)
+    return (State(vst, True, t, p_r, d_r, ym.tau_r, ym.mF_r),
+            Control3Output(out.tau_u, out.tau_q, ym.tau_r, out.saturated_u, out.saturated_q,
+                           ym.saturated, ym.r_e, d_r / m66))
 
 
 def applied(p: Params, st: State, tau_u: float, tau_q: float, tau_r: float) -> State:
