@@ -126,11 +126,16 @@ def evaluate_bag3(bag: Path, cfg: Mapping[str, Any], label: str,
 
 
 def is_3d_bag(bag: Path) -> bool:
-    """Whether a suite bag holds a 3-D mission's guidance (by its metadata's topic list)."""
+    """Whether a suite bag holds messages of a 3-D mission's guidance (by its metadata)."""
+    import yaml
+
     try:
-        return TOPIC_HORIZONTAL_ERROR in (Path(bag) / "metadata.yaml").read_text()
-    except OSError:
+        info = yaml.safe_load((Path(bag) / "metadata.yaml").read_text())
+        topics = info["rosbag2_bagfile_information"]["topics_with_message_count"]
+    except (OSError, KeyError, TypeError, yaml.YAMLError):
         return False
+    return any(t.get("topic_metadata", {}).get("name") == TOPIC_HORIZONTAL_ERROR
+               and t.get("message_count", 0) > 0 for t in topics)
 
 
 def report3(results: list[dict[str, Any]], figures: list[str], out: Path) -> Path:
