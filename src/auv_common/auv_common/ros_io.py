@@ -397,10 +397,16 @@ GUIDANCE_FRAMES = {TOPIC_LOS: FRAME_FRENET, TOPIC_REFERENCE: FRAME_BODY,
                    TOPIC_VIRTUAL_TARGET: FRAME_WORLD}
 
 
-def new_guidance_msgs() -> dict[str, object]:
-    """One empty message per guidance topic (frames set), for :func:`fill_guidance`."""
+GUIDANCE3_FRAMES = {**GUIDANCE_FRAMES, TOPIC_LOS_HORIZONTAL: FRAME_FRENET,
+                    TOPIC_HORIZONTAL_ERROR: FRAME_FRENET, TOPIC_HEADING: FRAME_WORLD,
+                    TOPIC_PITCH: FRAME_WORLD, TOPIC_TARGET_POSE: FRAME_WORLD}
+
+
+def new_guidance_msgs(three_d: bool = False) -> dict[str, object]:
+    """One empty message per guidance topic (frames set), for :func:`fill_guidance`; with
+    ``three_d`` the 3-D guidance's too, for :func:`fill_guidance3`."""
     return {topic: _stamped(SUITE_TOPICS[topic], 0, frame)
-            for topic, frame in GUIDANCE_FRAMES.items()}
+            for topic, frame in (GUIDANCE3_FRAMES if three_d else GUIDANCE_FRAMES).items()}
 
 
 def fill_guidance(msgs: dict[str, object], t_ns: int, g) -> dict[str, object]:
@@ -418,18 +424,6 @@ def fill_guidance(msgs: dict[str, object], t_ns: int, g) -> dict[str, object]:
     p = target.point
     p.x, p.y, p.z = g.x_F, g.s, g.z_F
     return msgs
-
-
-GUIDANCE3_FRAMES = {**GUIDANCE_FRAMES, TOPIC_LOS_HORIZONTAL: FRAME_FRENET,
-                    TOPIC_HORIZONTAL_ERROR: FRAME_FRENET, TOPIC_HEADING: FRAME_WORLD,
-                    TOPIC_PITCH: FRAME_WORLD, TOPIC_TARGET_POSE: FRAME_WORLD}
-
-
-def new_guidance3_msgs() -> dict[str, object]:
-    """One empty message per topic of the 3-D guidance (frames set), for
-    :func:`fill_guidance3`."""
-    return {topic: _stamped(SUITE_TOPICS[topic], 0, frame)
-            for topic, frame in GUIDANCE3_FRAMES.items()}
 
 
 def fill_guidance3(msgs: dict[str, object], t_ns: int, g) -> dict[str, object]:

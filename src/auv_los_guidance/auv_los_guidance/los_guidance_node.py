@@ -64,7 +64,7 @@ class LosGuidanceNode(SuiteNode):
                                  ros_io.QOS_RELIABLE)
         self.create_subscription(ros_io.PathMsg, ros_io.TOPIC_MISSION, self.on_mission,
                                  ros_io.qos_for(ros_io.TOPIC_MISSION, "subscribe"))
-        self.out = ros_io.new_guidance3_msgs() if self.cfg3 else ros_io.new_guidance_msgs()
+        self.out = ros_io.new_guidance_msgs(three_d=bool(self.cfg3))
         self.fill = ros_io.fill_guidance3 if self.cfg3 else ros_io.fill_guidance
         self.progress_out = ros_io.progress_msg(0, 0.0, self.s_end, self.last_waypoint)
         self.last_t_ns: int | None = None
