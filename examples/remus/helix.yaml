@@ -103,7 +103,7 @@
       boundary_layer_q: 0.005
       dob_omega_u: 1.0  # rad/s, robust only
       dob_omega_q: 0.3  # rad/s, robust only
-      sigma_gain: 3.0  # 1/s^2, robust only (smc/fsmc use 1/gamma)
+      sigma_gain: 5.0  # 1/s^2, robust only (smc/fsmc use 1/gamma); tuned on the campaign
       state_timeout: 0.5     # s wall, realtime mode
     fuzzy:
       kappa_u_min: 0.0
@@ -171,7 +171,7 @@
       alos_omega: 1.2        # rad/s: the MSS LOS observer's K_f + sqrt(K_f), K_f = 0.5
     control3d:
       law: robust            # robust | pid_los | smc | fsmc
-      k5: 2.0                # 1/s, robust, smc, fsmc: yaw rate
+      k5: 8.0                # 1/s, robust, smc, fsmc: yaw rate (tuned on the campaign)
       kappa_r: 0.1           # rad/s^2, smc: yaw switching gain; fsmc: its start
       sigma_gain_h: 1.0      # 1/s^2
       dob_omega_r: 0.3       # rad/s
