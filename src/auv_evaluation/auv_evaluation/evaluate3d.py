@@ -1,13 +1,14 @@
 """auv-evaluate for a 3-D mission (a params file with path3d.*, docs/guidance3d.md).
 
 The bag's 6-DOF states (the true ones where the sim recorded them, /auv/state_true, else the
-state topic of another stack), the virtual target's s (/guidance/virtual_target) and the
-horizontal and vertical errors the guidance published (/guidance/horizontal_error,
-/guidance/frenet_error), the fins and the propeller (/auv/actuators), scored leg by leg
-with auv-mission3d's own functions (closed_loop3d.leg_metrics, path_metrics): a suite bag's
-metrics are auv-mission3d's for the same run. A bag of another stack (state, optional
-actuators) gets s as the nearest point of the path, tracked along it, and the errors at that
-point (auv_common.paths3d.track_errors); what it lacks is listed under ``absent``.
+state topic of another stack), the virtual target's s (/guidance/virtual_target), the fins
+and the propeller (/auv/actuators); y_e and z_e of the true position at the target's s, as
+the in-process log has them; scored leg by leg with auv-mission3d's own functions
+(closed_loop3d.leg_metrics, path_metrics): a suite bag's metrics are auv-mission3d's for the
+same run. A bag of another stack (state, optional actuators) gets s as the nearest point of
+the path, tracked along it from guidance.s0 (it must start within a few metres of the path's
+start), and the errors at that point (auv_common.paths3d.track_errors); what it lacks is
+listed under ``absent``.
 """
 
 from __future__ import annotations
