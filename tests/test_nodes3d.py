@@ -29,6 +29,7 @@ from dds_helpers import ROOT, RUN_NODES, read_mcap
 pytestmark = pytest.mark.processes
 
 LAWNMOWER = ROOT / "examples" / "remus" / "lawnmower.yaml"
+HELIX = ROOT / "examples" / "remus" / "helix.yaml"
 STATE12 = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
 
 
@@ -36,20 +37,22 @@ def _by_stamp(msgs, topic, decode):
     return {ros_io.stamp_ns(m.header.stamp): decode(m) for _, m in msgs[topic]}
 
 
-def _run(runner, bag, *args):
-    p = runner.start("run_nodes", [RUN_NODES, "--config", LAWNMOWER, "--record", bag, *args])
+def _run(runner, bag, *args, config=LAWNMOWER):
+    p = runner.start("run_nodes", [RUN_NODES, "--config", config, "--record", bag, *args])
     assert runner.wait(p, 300) and p.rc == 0, runner.logs()
     return read_mcap(bag)
 
 
-@pytest.mark.parametrize("law", ["robust", "pid_los", "smc", "fsmc"])
-def test_3d_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path, law):
+@pytest.mark.parametrize(("config", "law"), [(LAWNMOWER, "robust"), (LAWNMOWER, "pid_los"),
+                                             (LAWNMOWER, "smc"), (LAWNMOWER, "fsmc"),
+                                             (HELIX, "robust")])
+def test_3d_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path, config, law):
     """The bag's true states, the law's yaw moment and the horizontal plane's guidance are
     the in-process loop's (interpreted) to 1e-12, at every one of the run's steps."""
     duration = 3.0
     msgs = _run(runner, tmp_path / "bag", "--duration", str(duration), "-p",
-                f"control3d.law:={law}")
-    ref, ending = run_mission3(load_config3(LAWNMOWER), law, duration, "python")
+                f"control3d.law:={law}", config=config)
+    ref, ending = run_mission3(load_config3(config), law, duration, "python")
     n = len(ref["t"])
     assert ending == "ran" and n == int(round(duration / 0.01)) + 1
     true = _by_stamp(msgs, ros_io.TOPIC_STATE_TRUE, ros_io.state6_from_msg)
@@ -80,9 +83,9 @@ def test_3d_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path, law):
         assert (pose.position.x, pose.position.y, pose.position.z) == meas[k][:3]
     assert abs(markers[0][1].position.y - 2.0) < 0.5  # starts 2 m to starboard
     (path_msg,) = [m for _, m in msgs[ros_io.TOPIC_SCENE_PATH]]
-    step = read_params_file(LAWNMOWER)["scene.path_step"]  # auv_live's, not the core's
+    step = read_params_file(config)["scene.path_step"]  # auv_live's, not the core's
     assert len(path_msg.poses) == len(path3_from_run({
-        **load_config3(LAWNMOWER), "scenario.duration": duration, "scene.path_step": step}))
+        **load_config3(config), "scenario.duration": duration, "scene.path_step": step}))
     pose = _by_stamp(msgs, ros_io.TOPIC_TARGET_POSE, lambda m: m.pose.position)
     target = np.array([(pose[k].x, pose[k].y, pose[k].z) for k in answered])
     assert np.allclose(target, np.column_stack([ref[c][:-1] for c in ("x_F", "y_F", "z_F")]),
