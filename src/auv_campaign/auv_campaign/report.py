@@ -23,6 +23,7 @@ from matplotlib.figure import Figure
 
 from auv_campaign.sampling import Campaign
 from auv_campaign.scoring import Scoring, scoring
+from auv_evaluation.closed_loop import COMPLETE, ENDINGS
 from auv_evaluation.vehicles import meets
 
 Record = Mapping[str, Any]
@@ -105,8 +106,7 @@ def failure_mode(r: Record, sc: Scoring) -> str | None:
     if r["diverged"]:
         return "diverged"
     key, limit, _ = sc.lost
-    if not float(r[key]) < limit or (sc.must_complete and any(
-            f.startswith("mission not ended") for f in r["spec_failures"])):
+    if not float(r[key]) < limit or (sc.must_complete and r["ending"] != ENDINGS[COMPLETE]):
         return "lost control"
     return "tracks, misses a bound"
 

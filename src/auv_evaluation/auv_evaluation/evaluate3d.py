@@ -33,8 +33,7 @@ from auv_evaluation.bag import (
     read_bag,
     read_state6,
 )
-from auv_evaluation.closed_loop3d import leg_metrics, path_metrics
-from auv_evaluation.mission3d import legs_of, worst_leg
+from auv_evaluation.mission3d import score, worst_leg
 from auv_sim_node.remus_sim import remus_sim_from_config
 
 FIN_METRICS = ("max_rudder", "max_stern", "rudder_at_limit", "stern_at_limit",
@@ -60,9 +59,11 @@ def tracked_nearest(path: Any, t: np.ndarray, xyz: np.ndarray, s0: float, speed:
     return s
 
 
-def trajectory3(bag: Path, cfg: Mapping[str, Any], rename: Mapping[str, str] | None = None,
-                frames: fr.Convention | None = None) -> tuple[dict[str, np.ndarray], dict]:
-    """(trajectory columns, what is absent with why) of a 3-D mission's bag."""
+def trajectory3(bag: Path, cfg: Mapping[str, Any], path: Any,
+                rename: Mapping[str, str] | None = None, frames: fr.Convention | None = None
+                ) -> tuple[dict[str, np.ndarray], dict[str, str], str]:
+    """(trajectory columns, what is absent with why, the last /sim/status) of a 3-D
+    mission's bag on ``path`` (the 3-D path of ``cfg``)."""
     contents = read_bag(bag, require=False, rename=rename, frames=frames)
     suite = bool(contents.rows[TOPIC_HORIZONTAL_ERROR])
     topic = TOPIC_STATE_TRUE if contents.rows[TOPIC_STATE_TRUE] else TOPIC_STATE
@@ -75,7 +76,6 @@ def trajectory3(bag: Path, cfg: Mapping[str, Any], rename: Mapping[str, str] | N
     traj: dict[str, np.ndarray] = {"t": (stamps_ns - t0) * 1e-9}
     traj.update({name: X[:, j] for j, name in enumerate(STATE6)})
     absent: dict[str, str] = {}
-    path = path3_from_config(cfg)
     if suite:
         rows = contents.rows
         traj["s"] = _column(rows[TOPIC_VIRTUAL_TARGET], stamps, 1)
@@ -98,22 +98,18 @@ def trajectory3(bag: Path, cfg: Mapping[str, Any], rename: Mapping[str, str] | N
             traj[name] = np.full(len(stamps), math.nan)
         absent["fins"] = f"no {TOPIC_ACTUATORS} (sensor_msgs/JointState rudder, stern_plane, " \
                          "propeller)"
-    traj["final_status"] = np.array(contents.status[-1:] or ["unknown"])
-    return traj, absent
+    return traj, absent, (contents.status[-1:] or ["unknown"])[0]
 
 
 def evaluate_bag3(bag: Path, cfg: Mapping[str, Any], label: str,
                   rename: Mapping[str, str] | None = None,
                   frames: fr.Convention | None = None) -> tuple[dict[str, Any], dict]:
     """(metrics, trajectory) of one 3-D mission's bag: per leg and the worst leg."""
-    traj, absent = trajectory3(bag, cfg, rename, frames)
-    status = str(traj.pop("final_status")[0])
     path = path3_from_config(cfg)
+    traj, absent, status = trajectory3(bag, cfg, path, rename, frames)
     model = remus_sim_from_config(cfg).model  # the fins' limits
-    fins = (model.delta_max_r, model.delta_max_s)
-    settle = float(cfg["mission3d.leg_settle"])
-    legs = leg_metrics(traj, path, legs_of(path), settle, *fins) if legs_of(path) \
-        else path_metrics(traj, settle, *fins)
+    legs = score(traj, path, float(cfg["mission3d.leg_settle"]), model.delta_max_r,
+                 model.delta_max_s)
     worst = worst_leg(legs)
     if "fins" in absent:  # no fin angles: nothing said of them
         for m in (*legs, worst):

@@ -15,12 +15,12 @@ FIGURES3 = ("track3d.png", "mission3d.png", "actuators3d.png")
 
 
 def path_samples(path: Any, trajs: Mapping[str, Mapping[str, np.ndarray]], step: float = 0.5
-                 ) -> np.ndarray:
-    """(n, 3) points of the path from s = 0 to the largest s the runs reached."""
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """(s, (n, 3) points) of the path from s = 0 to the largest s the runs reached."""
     s_max = max(float(np.nanmax(tr["s"])) for tr in trajs.values())
     s = np.arange(0.0, max(s_max, step) + step, step)
     pts = [path.point(float(v)) for v in s]
-    return np.array([(p.x_F, p.y_F, p.z_F) for p in pts])
+    return s, np.array([(p.x_F, p.y_F, p.z_F) for p in pts])
 
 
 def figures3(trajs: Mapping[str, Mapping[str, np.ndarray]], path: Any, out: Path,
@@ -31,7 +31,7 @@ def figures3(trajs: Mapping[str, Mapping[str, np.ndarray]], path: Any, out: Path
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    pts = path_samples(path, trajs)
+    s_path, pts = path_samples(path, trajs)
     fig = plt.figure(figsize=(9, 7))
     ax = fig.add_subplot(projection="3d")
     ax.plot(pts[:, 1], pts[:, 0], pts[:, 2], "k--", lw=1, label="path")
@@ -52,7 +52,7 @@ def figures3(trajs: Mapping[str, Mapping[str, np.ndarray]], path: Any, out: Path
         ax[1, 0].plot(tr["t"], tr["y_e"], lw=1, label=law)
         ax[1, 1].plot(tr["t"], tr["z_e"], lw=1, label=law)
     first = next(iter(trajs.values()))
-    z_at_s = np.interp(first["s"], np.arange(len(pts)) * 0.5, pts[:, 2])
+    z_at_s = np.interp(first["s"], s_path, pts[:, 2])
     ax[0, 1].plot(first["t"], z_at_s, "k--", lw=1, label="path at s")
     ax[0, 0].set(xlabel="east [m]", ylabel="north [m]", title="top view")
     ax[0, 0].set_aspect("equal", adjustable="datalim")

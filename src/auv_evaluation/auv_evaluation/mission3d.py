@@ -21,7 +21,6 @@ from auv_common.config import ConfigError
 from auv_common.exits import Exit
 from auv_common.params3d import LAWS3, load_config3
 from auv_common.paths3d import WaypointPath3, lawnmower_legs
-from auv_evaluation.closed_loop import COMPLETE, ENDINGS
 from auv_evaluation.closed_loop3d import leg_metrics, path_metrics, setup3, simulate3
 from auv_evaluation.figures3d import figures3
 from auv_evaluation.offline import set_overrides
@@ -31,7 +30,6 @@ from auv_evaluation.offline import set_overrides
 METRICS3 = ("max_cross_track", "max_depth_error", "rms_cross_track", "rms_depth_error",
             "max_rudder", "max_stern", "fins_at_limit_fraction", "legs_scored")
 BOUNDS3 = {"max_cross_track": 0.10, "max_depth_error": 0.10, "fins_at_limit_fraction": 0.0}
-MISSION_COMPLETE = ENDINGS[COMPLETE]
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -72,14 +70,22 @@ def worst_leg(legs: list[dict[str, float]]) -> dict[str, float]:
     return worst
 
 
+def score(traj: dict[str, np.ndarray], path: Any, settle: float, delta_max_r: float,
+          delta_max_s: float) -> list[dict[str, float]]:
+    """The per-leg metrics of a trajectory on ``path``: its straight legs (closed_loop3d.
+    leg_metrics), or a path without any (a helix) as one leg (path_metrics)."""
+    legs = legs_of(path)
+    if legs:
+        return leg_metrics(traj, path, legs, settle, delta_max_r, delta_max_s)
+    return path_metrics(traj, settle, delta_max_r, delta_max_s)
+
+
 def run(cfg: dict, law: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """(trajectory, result: ending, per-leg metrics, worst leg) of one law."""
     su = setup3(cfg, law)
     traj, ending = simulate3(su)
-    settle, fins = float(cfg["mission3d.leg_settle"]), (su.sim.model.delta_max_r,
-                                                         su.sim.model.delta_max_s)
-    legs = leg_metrics(traj, su.path, legs_of(su.path), settle, *fins) if legs_of(su.path) \
-        else path_metrics(traj, settle, *fins)
+    legs = score(traj, su.path, float(cfg["mission3d.leg_settle"]), su.sim.model.delta_max_r,
+                 su.sim.model.delta_max_s)
     z = np.abs(traj["z"] - traj["z_F"])
     return traj, {"law": law, "ending": ending, "t_end": float(traj["t"][-1]), "legs": legs,
                   "worst_leg": worst_leg(legs), "max_y_e": float(np.max(np.abs(traj["y_e"]))),

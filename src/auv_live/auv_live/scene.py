@@ -39,15 +39,16 @@ class Scene(NamedTuple):
     y_aim: float = 0.0  # m
 
 
+def sample_s(s_lo: float, s_hi: float, step: float) -> list[float]:
+    """s = s_lo, s_lo + step, ... up to and including s_hi."""
+    n = max(1, int(math.floor((s_hi - s_lo) / step + 1e-9))) + 1
+    return [min(s_lo + i * step, s_hi) for i in range(n)]
+
+
 def path_samples(path: Path, s_lo: float, s_hi: float, step: float
                  ) -> list[tuple[float, float, float]]:
-    """(x_F, z_F, nu_F) at s = s_lo, s_lo + step, ... up to and including s_hi."""
-    n = max(1, int(math.floor((s_hi - s_lo) / step + 1e-9))) + 1
-    out = []
-    for i in range(n):
-        p = path.point(min(s_lo + i * step, s_hi))
-        out.append((p.x_F, p.z_F, p.nu_F))
-    return out
+    """(x_F, z_F, nu_F) at the :func:`sample_s` points."""
+    return [(p.x_F, p.z_F, p.nu_F) for p in map(path.point, sample_s(s_lo, s_hi, step))]
 
 
 def path_span(s0: float, U_d: float, duration: float) -> tuple[float, float]:
@@ -188,10 +189,8 @@ def path3_from_run(cfg: Mapping[str, object]) -> list[tuple[float, float, float,
     s_lo, s_hi = path_span(float(cfg["guidance.s0"]), float(cfg["guidance.U_d"]),
                            float(cfg["scenario.duration"]))
     s_hi = min(s_hi, getattr(path, "length", math.inf))
-    step = float(cfg["scene.path_step"])
-    n = max(1, int(math.floor((s_hi - s_lo) / step + 1e-9))) + 1
-    pts = [path.point(min(s_lo + i * step, s_hi)) for i in range(n)]
-    return [(p.x_F, p.y_F, p.z_F, p.chi_F, p.nu_F) for p in pts]
+    return [(p.x_F, p.y_F, p.z_F, p.chi_F, p.nu_F)
+            for p in map(path.point, sample_s(s_lo, s_hi, float(cfg["scene.path_step"])))]
 
 
 def path_from_run(cfg: Mapping[str, object]) -> list[tuple[float, float, float]]:

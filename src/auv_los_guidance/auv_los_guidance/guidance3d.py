@@ -244,6 +244,11 @@ class LosGuidance3:
         """Where the mission ends (inf: the path has none)."""
         return self._path.s_end
 
+    def retune(self, cfg: Mapping[str, object]) -> None:
+        """New gains from a config of params3d.load_config3; path, virtual target and
+        filters carry on."""
+        self.g = guidance3_params_from_config(cfg)
+
     def update(self, t: float, y: Sequence[float]) -> Guidance3Output:
         """Guidance outputs at time t [s] for the measured state y."""
         self.state, out = guidance3_step(self.g, self._path, self.state, float(t), y)

@@ -27,7 +27,7 @@ from auv_common.config import ConfigError
 from auv_common.paths import WaypointPath, last_waypoint, nearest_s, path_end
 from auv_common.ros_runtime import SuiteNode, declare_3d, declare_and_validate, run_node
 from auv_los_guidance.guidance import guidance_from_config
-from auv_los_guidance.guidance3d import guidance3_from_config, guidance3_params_from_config
+from auv_los_guidance.guidance3d import guidance3_from_config
 
 PARAMS = ("path", "guidance", "controller.law",  # controller.law: command_filter auto
           "plant.model",  # remus100: /auv/state is a 6-DOF state
@@ -39,19 +39,16 @@ class LosGuidanceNode(SuiteNode):
         super().__init__("los_guidance_node")
         cfg = declare_and_validate(self, PARAMS, tunable=True)
         self.cfg3 = declare_3d(self)  # {}: a 2-D run
-        self.guidance = guidance_from_config(cfg)
         self.six_dof = cfg["plant.model"] != "paper"
+        if self.cfg3 and not self.six_dof:
+            raise ConfigError(f"parameter 'plant.model' = {cfg['plant.model']!r}: a 3-D "
+                              "mission (path3d.*) needs 'remus100'", "plant.model")
+        self.guidance = (guidance3_from_config({**cfg, **self.cfg3}) if self.cfg3
+                         else guidance_from_config(cfg))
         self.radius = cfg["path.waypoints.radius"]  # m: a mission's arcs
-        self.s_end = path_end(self.guidance.path)  # mission end (inf: none); sim_node stops
+        # mission end (inf: none; sim_node stops there) and its last waypoint
+        self.s_end = self.guidance.s_end if self.cfg3 else path_end(self.guidance.path)
         self.last_waypoint = last_waypoint(self.guidance.path)
-        self.guidance3 = None
-        if self.cfg3:
-            if not self.six_dof:
-                raise ConfigError(f"parameter 'plant.model' = {cfg['plant.model']!r}: a 3-D "
-                                  "mission (path3d.*) needs 'remus100'", "plant.model")
-            self.guidance3 = guidance3_from_config({**cfg, **self.cfg3})
-            self.s_end = self.guidance3.s_end
-            self.last_waypoint = len(getattr(self.guidance3.path, "x", ())) - 1
         self.mission_no = 0  # 0: the params file's path; 1, 2, ...: /mission/path
         self.mission: WaypointPath | None = None  # received, taken at the next state
         self.pubs = {topic: self.create_publisher(ros_io.SUITE_TOPICS[topic], topic,
@@ -153,16 +150,14 @@ class LosGuidanceNode(SuiteNode):
         self.meter.step(time.monotonic())
         changed = self.take_changes(t_ns)
         if changed is not None:  # gains set at runtime act from this step
-            self.guidance.retune(changed)
-            if self.guidance3 is not None:
-                self.guidance3.g = guidance3_params_from_config({**changed, **self.cfg3})
+            self.guidance.retune({**changed, **self.cfg3})
         g = None
         if ros_io.all_finite(state):
             if self.last_t_ns is None and t_ns > 0:
                 self.resume(t_ns, state)
             if self.mission is not None:
                 self.take_mission(t_ns, state)
-            g = (self.guidance3 or self.guidance).update(t_ns * 1e-9, state)
+            g = self.guidance.update(t_ns * 1e-9, state)
             if not ros_io.all_finite(g):
                 self.reject(f"non-finite guidance output at t_ns={t_ns}: holding last output")
                 g = None

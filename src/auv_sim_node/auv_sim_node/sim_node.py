@@ -69,8 +69,7 @@ class SimNode(SuiteNode):
         self.pending: tuple[float, ...] | None = None  # lockstep mission: command k, held
         self.target_s: float | None = None  # s of the virtual target stamped k
         # (s_end, last waypoint) of target_s: the file's path until a progress message says
-        self.target_end: tuple[float, int] = (
-            self.s_end, len(getattr(path, "x", ())) - 1 if cfg3 else last_waypoint(path))
+        self.target_end: tuple[float, int] = (self.s_end, last_waypoint(path))
         self.mode = cfg["sim.mode"]
         self.dt_ns = int(round(cfg["sim.dt"] * 1e9))
         self.n_steps = int(round(cfg["scenario.duration"] / cfg["sim.dt"]))
