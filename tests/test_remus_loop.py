@@ -89,23 +89,24 @@ def test_propeller_inverse_gives_the_force_asked(model):
 def test_allocation_delivers_what_it_can_and_says_what_it_cannot(model):
     dt = 0.01
     act = (0.0, 0.0, 90.0)
-    a = allocate(_alloc(model), _state(1.5), act, 14.0, 0.5, dt)
+    a = allocate(_alloc(model), _state(1.5), 1.5, act, 14.0, 0.5, dt)
     assert math.isclose(a.tau_u, 14.0, rel_tol=1e-12)
     assert math.isclose(a.tau_q, 0.5, rel_tol=1e-12)
     assert not (a.sat_u or a.sat_q or a.sat_r)
     assert math.isclose(stern_pitch_moment(model, a.cmd[1], 1.5), 0.5, rel_tol=1e-12)
     # beyond the angle limit: the limit, and the moment it gives, flagged
-    big = allocate(_alloc(model), _state(1.5), (0.0, -model.delta_max_s, 90.0), 0.0, 50.0, dt)
+    big = allocate(_alloc(model), _state(1.5), 1.5, (0.0, -model.delta_max_s, 90.0), 0.0, 50.0,
+                   dt)
     assert abs(big.cmd[1]) == model.delta_max_s and big.sat_q and abs(big.tau_q) < 50.0
     # one step of the rate limit from the present angle
     slow = model._replace(fin_rate_max=0.1)
-    r = allocate(_alloc(slow), _state(1.5), (0.0, 0.0, 90.0), 0.0, 2.0, dt)
+    r = allocate(_alloc(slow), _state(1.5), 1.5, (0.0, 0.0, 90.0), 0.0, 2.0, dt)
     assert math.isclose(abs(r.cmd[1]), 0.1 * dt) and r.sat_q
     # below u_min the fins have no authority: reported even when the angle is within limits
-    low = allocate(_alloc(model), _state(0.1), act, 0.0, 0.001, dt)
+    low = allocate(_alloc(model), _state(0.1), 0.1, act, 0.0, 0.001, dt)
     assert low.sat_q
     # beyond the propeller's speed
-    fast = allocate(_alloc(model), _state(1.5), act, 1e4, 0.0, dt)
+    fast = allocate(_alloc(model), _state(1.5), 1.5, act, 1e4, 0.0, dt)
     assert fast.cmd[2] == model.n_max and fast.sat_u and fast.tau_u < 1e4
 
 
@@ -113,8 +114,10 @@ def test_heading_hold_turns_back_toward_the_heading(model):
     """A heading to starboard (psi > 0) gets a yaw moment to port, mirror-imaged."""
     from auv_vehicles.remus100 import rudder_yaw_moment
 
-    right = allocate(_alloc(model), _state(1.5, psi=0.1), (0.0, 0.0, 90.0), 0.0, 0.0, 0.01)
-    left = allocate(_alloc(model), _state(1.5, psi=-0.1), (0.0, 0.0, 90.0), 0.0, 0.0, 0.01)
+    right = allocate(_alloc(model), _state(1.5, psi=0.1), 1.5, (0.0, 0.0, 90.0), 0.0, 0.0,
+                     0.01)
+    left = allocate(_alloc(model), _state(1.5, psi=-0.1), 1.5, (0.0, 0.0, 90.0), 0.0, 0.0,
+                    0.01)
     assert rudder_yaw_moment(model, right.cmd[0], 1.5) < 0.0
     assert right.cmd[0] == -left.cmd[0]
 
@@ -153,3 +156,24 @@ def test_a_remus_file_names_a_missing_remus_parameter(tmp_path):
     gone.write_text(re.sub(r"\n      speed: 0\.3[^\n]*", "", EXAMPLE.read_text(), count=1))
     with pytest.raises(ConfigError, match="parameter 'current.speed' is missing"):
         load_params_file(gone)
+
+
+def test_the_speed_policy_estimates_a_following_current_from_the_water_track(cfg):
+    """The sim's REMUS 100 in a 0.4 m/s current along the path, its propeller held, seen by
+    the guidance through the noisy DVL (over ground and water track): within 15 s the along-
+    path current estimate is within 0.01 m/s of the truth and U_d = U_d + F c_hat."""
+    from auv_los_guidance.guidance import guidance_from_config
+    from auv_sim_node.remus_sim import remus_plant_from_config, vertical
+
+    run = validate_changes(cfg, {"current.speed": 0.4, "current.direction": 0.0})
+    assert run["guidance.current_gain"] > 0.0 and run["noise.water_speed_std"] > 0.0
+    plant = remus_plant_from_config(run)
+    guidance = guidance_from_config(run)
+    cmd = (0.0, 0.0, plant.act[2])
+    for _ in range(1500):
+        water = plant.water()
+        g = guidance.update(plant.t, vertical(plant.measured()), (water[0], water[2]))
+        plant.step(cmd)
+    truth = 0.4 * math.cos(g.nu_F)  # the current flows north, the path's tangent at nu_F
+    assert abs(g.c_hat - truth) < 0.01, (g.c_hat, truth)
+    assert g.U_d == run["guidance.U_d"] + run["guidance.current_gain"] * g.c_hat

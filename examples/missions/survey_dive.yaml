@@ -82,6 +82,8 @@
       gamma: 0.15
       U_d: 2.0
       diff_omega: 20.0
+      current_gain: 0.0      # speed policy off (docs/remus100.md, "Speed policy")
+      current_omega: 0.5     # rad/s, its current estimate's bandwidth
       s0: 0.0
       command_filter: auto   # auto (on for law robust) | on | off; docs/robust_law.md
       cf_omega: 40.0         # rad/s

@@ -42,6 +42,8 @@
       attitude_bias: 0.0
       speed_std: 0.003  # m/s (u, v, w): a DVL
       speed_bias: 0.0
+      water_speed_std: 0.01  # m/s (u_r, v_r, w_r): the DVL's water track
+      water_speed_bias: 0.0
       rate_std: 0.002        # rad/s (p, q, r)
       rate_bias: 0.0
     allocation:
@@ -86,6 +88,8 @@
       gamma: 0.15
       U_d: 1.5
       diff_omega: 2.0        # rad/s: alpha, beta differentiators; at 20 the heave and sway
+      current_gain: 0.0      # speed policy off (docs/remus100.md, "Speed policy")
+      current_omega: 0.5     # rad/s, its current estimate's bandwidth
                              # accelerations close a 0.5 Hz fin limit cycle (docs/guidance3d.md)
       s0: 0.0
       command_filter: auto   # auto (on for law robust) | on | off; docs/robust_law.md

@@ -40,6 +40,8 @@
       attitude_bias: 0.0
       speed_std: 0.003  # m/s (u, v, w): a DVL
       speed_bias: 0.0
+      water_speed_std: 0.01  # m/s (u_r, v_r, w_r): the DVL's water track
+      water_speed_bias: 0.0
       rate_std: 0.002        # rad/s (p, q, r)
       rate_bias: 0.0
     allocation:
@@ -80,10 +82,12 @@
     guidance:
       k1: 1.0
       k2: 6.0
-      delta_z: 10.0  # m: tuned on this file (docs/remus100.md)
+      delta_z: 8.0   # m: tuned with the speed policy (docs/remus100.md)
       gamma: 0.15
       U_d: 1.5
       diff_omega: 20.0
+      current_gain: 3.0      # speed policy: U_d + 3 c_hat in a following current (docs/remus100.md)
+      current_omega: 0.5     # rad/s, its current estimate's bandwidth
       s0: 2.0
       command_filter: auto   # auto (on for law robust) | on | off; docs/robust_law.md
       cf_omega: 10.0  # rad/s

@@ -145,6 +145,11 @@ def _remus_specs() -> list[ParamSpec]:
                                f"sensor noise: white noise std of {what} [{unit}]", **nonneg))
         specs.append(ParamSpec(f"noise.{what}_bias", float,
                                f"sensor noise: constant bias of {what} [{unit}]", **r))
+    specs.append(ParamSpec("noise.water_speed_std", float, "sensor noise: white noise std of "
+                           "the water track (u_r, v_r, w_r: the velocity through the water) "
+                           "[m/s]", **nonneg))
+    specs.append(ParamSpec("noise.water_speed_bias", float, "sensor noise: constant bias of "
+                           "the water track [m/s]", **r))
     specs.extend(ParamSpec(f"plant.scale.{name}", float, f"true plant: coefficient {name} of "
                            "remus.coefficients times this (default 1; the allocation keeps "
                            "the file's)", lo=0.0, lo_open=True, hi=10.0, default=1.0, **r)
@@ -225,6 +230,11 @@ def _build_schema() -> dict[str, ParamSpec]:
         ParamSpec("guidance.U_d", float, "desired resultant speed U_d [m/s]", **gain),
         ParamSpec("guidance.diff_omega", float,
                   "bandwidth of the alpha_dot / q_d_dot differentiators [rad/s]", **gain),
+        ParamSpec("guidance.current_gain", float, "speed policy: U_d raised by this times "
+                  "the estimated current along the path where it follows (0: off)",
+                  lo=0.0, hi=10.0),
+        ParamSpec("guidance.current_omega", float, "speed policy: bandwidth of the current "
+                  "estimate [rad/s]", lo=0.0, lo_open=True, hi=10.0),
         ParamSpec("guidance.s0", float, "initial virtual-target parameter s(0)"),
         ParamSpec("guidance.command_filter", str,
                   "magnitude/rate-limited q_d command filter: on, off, or auto (on for the "
@@ -310,7 +320,7 @@ SCHEMA: dict[str, ParamSpec] = _build_schema()
 # most often tries.
 TUNABLE: frozenset[str] = frozenset(
     [f"guidance.{k}" for k in ("k1", "k2", "delta_z", "gamma", "U_d", "diff_omega", "cf_omega",
-                               "cf_q_max", "cf_rate_max")]
+                               "cf_q_max", "cf_rate_max", "current_gain", "current_omega")]
     + [f"controller.{k}" for k in ("k3", "k4", "kappa_u", "kappa_q", "tau_u_max", "tau_q_max",
                                    "boundary_layer_u", "boundary_layer_q", "dob_omega_u",
                                    "dob_omega_q", "sigma_gain")]

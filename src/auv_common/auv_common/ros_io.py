@@ -10,6 +10,8 @@ import this module. Field mapping (also in the README interface table):
   state, pose.position (x, y, z); orientation of (phi, theta, psi) (ZYX); twist.linear
   (u, v, w); twist.angular (p, q, r) |
 | /auv/state_true | nav_msgs/Odometry | remus100: the true state, as /auv/state (recorded) |
+| /auv/water_velocity | geometry_msgs/TwistStamped | remus100: the DVL's water track,
+  linear (u_r, v_r, w_r) [m/s]: the body's velocity through the water, in base_link_frd |
 | /cmd/actuators | sensor_msgs/JointState | remus100: name (rudder, stern_plane, propeller);
   position (delta_r, delta_s, 0) [rad]; velocity (0, 0, n) [rad/s] commanded |
 | /auv/actuators | sensor_msgs/JointState | remus100: the sim's actuators, as /cmd/actuators;
@@ -93,6 +95,7 @@ FRAME_FRENET = "frenet"
 
 TOPIC_STATE = "/auv/state"
 TOPIC_STATE_TRUE = "/auv/state_true"  # a vehicle with sensors: the true state (recorded only)
+TOPIC_WATER = "/auv/water_velocity"  # ... and its water track: the velocity through the water
 TOPIC_ACTUATOR_CMD = "/cmd/actuators"  # a vehicle with actuators: what the controller commands
 TOPIC_ACTUATORS = "/auv/actuators"  # ... and what the sim's actuators do
 ACTUATOR_NAMES = ("rudder", "stern_plane", "propeller")  # JointState names, in Actuators order
@@ -145,6 +148,7 @@ SUITE_TOPICS: dict[str, type] = {
     TOPIC_STATUS: String,
     TOPIC_EVENTS: String,
     TOPIC_STATE_TRUE: Odometry,
+    TOPIC_WATER: TwistStamped,
     TOPIC_ACTUATOR_CMD: JointState,
     TOPIC_ACTUATORS: JointState,
     TOPIC_DIAGNOSTICS: DiagnosticArray,
@@ -160,7 +164,7 @@ NOT_REPLAYED = (TOPIC_PARAMETER_EVENTS, TOPIC_MISSION)
 LOOP_TOPICS = (TOPIC_CLOCK, TOPIC_STATUS, TOPIC_WRENCH, TOPIC_GAINS, TOPIC_LOS, TOPIC_REFERENCE,
                TOPIC_FEEDFORWARD, TOPIC_FRENET_ERROR, TOPIC_VIRTUAL_TARGET, TOPIC_PROGRESS)
 # ... and in addition where the vehicle has sensors and actuators (plant.model remus100).
-ACTUATED_TOPICS = (TOPIC_STATE_TRUE, TOPIC_ACTUATOR_CMD, TOPIC_ACTUATORS)
+ACTUATED_TOPICS = (TOPIC_STATE_TRUE, TOPIC_WATER, TOPIC_ACTUATOR_CMD, TOPIC_ACTUATORS)
 # ... and in addition on a 3-D mission (path3d.*): the guidance's horizontal plane and ALOS.
 GUIDANCE3_TOPICS = (TOPIC_LOS_HORIZONTAL, TOPIC_HORIZONTAL_ERROR, TOPIC_HEADING, TOPIC_PITCH,
                     TOPIC_TARGET_POSE)
@@ -326,6 +330,29 @@ def vertical_from_msg(m: Odometry, six_dof: bool) -> tuple[float, float, float, 
 def vertical_part(s: Sequence[float]) -> tuple[float, float, float, float, float, float]:
     """(x, z, theta, u, w, q) of a 6-DOF state (x, y, z, phi, theta, psi, u, v, w, p, q, r)."""
     return s[0], s[2], s[4], s[6], s[8], s[10]
+
+
+def fill_water(m: TwistStamped, t_ns: int, v_r: Sequence[float]) -> TwistStamped:
+    """Write the water track (u_r, v_r, w_r) [m/s] into a TwistStamped in place."""
+    set_stamp(m.header.stamp, t_ns)
+    m.twist.linear.x, m.twist.linear.y, m.twist.linear.z = (float(v_r[0]), float(v_r[1]),
+                                                            float(v_r[2]))
+    return m
+
+
+def water_msg(t_ns: int, v_r: Sequence[float]) -> TwistStamped:
+    """A new /auv/water_velocity message (frame base_link_frd)."""
+    return fill_water(_stamped(TwistStamped, 0, FRAME_BODY), t_ns, v_r)
+
+
+def water_from_msg(m: TwistStamped) -> tuple[float, float, float]:
+    """(u_r, v_r, w_r) [m/s] of a water-track message; ValueError unless it is in the body
+    frame (base_link_frd)."""
+    if m.header.frame_id != FRAME_BODY:
+        raise ValueError(f"header.frame_id {m.header.frame_id!r}: the water track is taken in "
+                         f"{FRAME_BODY!r} only")
+    v = m.twist.linear
+    return v.x, v.y, v.z
 
 
 def fill_actuators(m: JointState, t_ns: int, act: Sequence[float],

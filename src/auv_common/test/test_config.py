@@ -274,7 +274,7 @@ def test_true_plant_scales_default_to_one_and_are_checked(paper_cfg):
              "noise.seed": 1, "allocation.k_psi": 1.0, "allocation.k_r": 1.0,
              "allocation.u_min": 0.3,
              **{f"noise.{w}_{k}": 0.0 for w in ("position", "depth", "attitude", "rate",
-                                                "speed") for k in ("std", "bias")}}
+                                                "speed", "water_speed") for k in ("std", "bias")}}
     got = validate(remus)
     assert {n: v for n, v in got.items() if n.startswith("plant.scale.")} == {
         f"plant.scale.{n}": 1.0 for n in REMUS_SCALED}

@@ -64,6 +64,11 @@ def vehicle_measure(p: Any, v: Any, draws: Any, k: int) -> Any:
     raise NotImplementedError("closed_loop runs with a vehicle bound in: use engine(law)")
 
 
+def vehicle_water(p: Any, v: Any, draws: Any, k: int) -> Any:
+    """The water track's (u_r, w_r) at step k: bound per vehicle."""
+    raise NotImplementedError("closed_loop runs with a vehicle bound in: use engine(law)")
+
+
 def vehicle_vertical(p: Any, v: Any) -> Any:
     """The vehicle's true (x, z, theta, u, w, q): bound per vehicle."""
     raise NotImplementedError("closed_loop runs with a vehicle bound in: use engine(law)")
@@ -110,7 +115,7 @@ def closed_loop(plant: Any, path: PathParams, guide: GuidanceParams, law: Any,
         t = k * plant.dt
         y = vehicle_measure(plant, v, draws, k)
         x = vehicle_vertical(plant, v)
-        g_state, g = guidance_step(guide, path, g_state, t, y)
+        g_state, g = guidance_step(guide, path, g_state, t, y, vehicle_water(plant, v, draws, k))
         law_state, c = law_step(law, law_state, t, y, g)
         x_e, z_e = vehicle_errors(plant, path, g, x)
         m = metrics_update(m, t, x[1], g.z_F, math.sqrt(x_e * x_e + z_e * z_e),
@@ -139,8 +144,8 @@ def engine(law: str, mode: str | None = None, vehicle_name: str = "paper"
     return _engine(law, mode or engine_mode(), vehicle_name)
 
 
-VEHICLE_FUNCTIONS = ("vehicle_measure", "vehicle_vertical", "vehicle_step", "vehicle_log",
-                     "vehicle_finite", "vehicle_errors")
+VEHICLE_FUNCTIONS = ("vehicle_measure", "vehicle_water", "vehicle_vertical", "vehicle_step",
+                     "vehicle_log", "vehicle_finite", "vehicle_errors")
 
 
 def bindings(law: str, vehicle_name: str = "paper") -> dict[str, Any]:

@@ -29,6 +29,7 @@ from auv_los_guidance.guidance3d import (
     guidance3_step,
 )
 from auv_sim_node.remus_sim import (
+    CURRENT_COLUMN,
     RemusSim,
     remus_advance,
     remus_draws,
@@ -73,7 +74,7 @@ def closed_loop3(sim: RemusSim, alloc: AllocationParams, path: Path3Params,
         y = remus_measure(sim, s, white(draws, k))
         g_state, g = guidance3_step(guide, path, g_state, t, y)
         law_state, c = law3_step(law, law_state, t, y, g)
-        a = allocate3(alloc, y, act, c.tau_u, c.tau_q, c.tau_r, dt)
+        a = allocate3(alloc, y, y[6], act, c.tau_u, c.tau_q, c.tau_r, dt)  # as tuned: over ground
         if k < log.shape[0]:
             x_e, y_e, z_e = track_errors(path_point3(path, g.s), s[0], s[1], s[2])
             # three short tuples: numba takes no tuple literal this long as one
@@ -94,7 +95,7 @@ def closed_loop3(sim: RemusSim, alloc: AllocationParams, path: Path3Params,
             break
         if g.s >= path.s_end:
             return k, COMPLETE
-        s, act, gm = remus_advance(sim, t, s, act, gm, a.cmd, draws[k, 12])
+        s, act, gm = remus_advance(sim, t, s, act, gm, a.cmd, draws[k, CURRENT_COLUMN])
         law_state = law3_applied(law, law_state, a.tau_u, a.tau_q, a.tau_r)
         if not remus_finite(s, act, gm):
             return k, DIVERGED

@@ -18,6 +18,7 @@ from auv_evaluation.metrics import actuator_metrics
 from auv_fsmc_controller.actuation import AllocationParams, allocate, allocation_from_config
 from auv_los_guidance.guidance import GuidanceOutput
 from auv_sim_node.remus_sim import (
+    CURRENT_COLUMN,
     RemusSim,
     remus_advance,
     remus_draws,
@@ -25,6 +26,7 @@ from auv_sim_node.remus_sim import (
     remus_measure,
     remus_sim_from_config,
     remus_start,
+    remus_water,
     vertical,
     white,
 )
@@ -46,6 +48,12 @@ def vehicle_measure(p: RemusLoop, v: Any, draws: Any, k: int) -> Any:
     return vertical(remus_measure(p.sim, v[0], white(draws, k)))
 
 
+def vehicle_water(p: RemusLoop, v: Any, draws: Any, k: int) -> tuple[float, float]:
+    """The water track's (u_r, w_r) at step k (the body's velocity through the water)."""
+    u_r, _, w_r = remus_water(p.sim, v[0], v[2], draws, k)
+    return u_r, w_r
+
+
 def vehicle_vertical(p: RemusLoop, v: Any) -> Any:
     """The true (x, z, theta, u, w, q)."""
     return vertical(v[0])
@@ -53,11 +61,12 @@ def vehicle_vertical(p: RemusLoop, v: Any) -> Any:
 
 def vehicle_step(p: RemusLoop, t: float, v: Any, y: Any, tau_u: float, tau_q: float,
                  draws: Any, k: int) -> Any:
-    """Allocate the law's output at step k's measurement, then one period of the plant; and
-    the wrench the allocation achieved (through its model)."""
+    """Allocate the law's output at step k's measurement and water track, then one period of
+    the plant; and the wrench the allocation achieved (through its model)."""
     s, act, gm = v
-    a = allocate(p.alloc, remus_measure(p.sim, s, white(draws, k)), act, tau_u, tau_q, p.dt)
-    return remus_advance(p.sim, t, s, act, gm, a.cmd, draws[k, 12]), a.tau_u, a.tau_q
+    a = allocate(p.alloc, remus_measure(p.sim, s, white(draws, k)),
+                 remus_water(p.sim, s, gm, draws, k)[0], act, tau_u, tau_q, p.dt)
+    return remus_advance(p.sim, t, s, act, gm, a.cmd, draws[k, CURRENT_COLUMN]), a.tau_u, a.tau_q
 
 
 def vehicle_log(p: RemusLoop, v: Any, log: np.ndarray, k: int, col: int) -> None:

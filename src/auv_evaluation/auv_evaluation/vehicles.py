@@ -1,10 +1,10 @@
 """The vehicles the closed loop runs, by ``plant.model``.
 
-A vehicle is a module with the six functions :func:`auv_evaluation.closed_loop.closed_loop`
-binds (``vehicle_measure``, ``vehicle_vertical``, ``vehicle_step``, ``vehicle_log``,
-``vehicle_finite``, ``vehicle_errors``) and a ``setup`` that builds its parameters, initial
-state and random draws from a validated config; its :class:`Vehicle` adds its log columns,
-metrics of its own and the bounds a run must meet.
+A vehicle is a module with the seven functions :func:`auv_evaluation.closed_loop.closed_loop`
+binds (``vehicle_measure``, ``vehicle_water``, ``vehicle_vertical``, ``vehicle_step``,
+``vehicle_log``, ``vehicle_finite``, ``vehicle_errors``) and a ``setup`` that builds its
+parameters, initial state and random draws from a validated config; its :class:`Vehicle` adds
+its log columns, metrics of its own and the bounds a run must meet.
 """
 
 from __future__ import annotations

@@ -65,22 +65,23 @@ def heading_hold(a: AllocationParams, y: State) -> float:
     return -a.k_psi * wrap_angle(y[5] - a.psi_d) - a.k_r * y[11]
 
 
-def allocate(a: AllocationParams, y: State, act: Actuators, tau_u: float, tau_q: float,
-             dt: float) -> Allocation:
+def allocate(a: AllocationParams, y: State, u_r: float, act: Actuators, tau_u: float,
+             tau_q: float, dt: float) -> Allocation:
     """Actuator commands for surge force tau_u [N] and pitch moment tau_q [N m] (nose up
     positive) with the rudder on :func:`heading_hold`: :func:`allocate3`."""
-    return allocate3(a, y, act, tau_u, tau_q, heading_hold(a, y), dt)
+    return allocate3(a, y, u_r, act, tau_u, tau_q, heading_hold(a, y), dt)
 
 
-def allocate3(a: AllocationParams, y: State, act: Actuators, tau_u: float, tau_q: float,
-              tau_r: float, dt: float) -> Allocation:
+def allocate3(a: AllocationParams, y: State, u_r: float, act: Actuators, tau_u: float,
+              tau_q: float, tau_r: float, dt: float) -> Allocation:
     """Actuator commands for surge force tau_u [N], pitch moment tau_q [N m] (nose up
     positive) and yaw moment tau_r [N m] (to starboard positive) at the measured 6-DOF state
-    ``y`` and present actuators ``act``, over a step of dt [s]. The fins' moments per radian
-    grow with u^2; below u_min they are taken at u_min and the moment asked is reported as
-    not delivered."""
+    ``y``, the measured surge through the water u_r [m/s] (the water track's: what the fins'
+    lift and the propeller's advance ratio depend on) and present actuators ``act``, over a
+    step of dt [s]. The fins' moments per radian grow with u_r^2; below u_min they are taken
+    at u_min and the moment asked is reported as not delivered."""
     p = a.model
-    u = y[6]
+    u = u_r
     u_fin = fin_speed(u, a.u_min)
     max_change = p.fin_rate_max * dt
     delta_s_wanted = tau_q / stern_pitch_moment(p, 1.0, u_fin)

@@ -8,11 +8,13 @@ In realtime mode, no state for ``controller.state_timeout`` wall seconds gives a
 warning and zero wrenches at 20 Hz until states come again.
 
 plant.model remus100 (docs/remus100.md): the state is the measured 6-DOF one, and the sim's
-/auv/actuators of the stamp is a fifth input; the law's wrench is allocated to propeller and
-fins (auv_fsmc_controller.actuation) and published on /cmd/actuators, the wrench itself on
-/cmd/wrench (what the law asked), the saturation bits of /controller/gains set where the law
-or the allocation could not deliver. Where a wrench would be zero, the command is all stop
-(fins at zero, propeller stopped).
+/auv/actuators and /auv/water_velocity of the stamp are a fifth and sixth input; the law's
+wrench is allocated to propeller and fins (auv_fsmc_controller.actuation) at the water track's
+speed through the water (a 3-D mission: at the DVL's over ground, as its laws were tuned, and
+no water track gathered) and published on /cmd/actuators, the wrench itself on /cmd/wrench
+(what the law asked), the saturation bits of /controller/gains set where the law or the
+allocation could not deliver. Where a wrench would be zero, the command is all stop (fins at
+zero, propeller stopped).
 
 A params file with path3d.* (a 3-D mission, docs/guidance3d.md) runs the 3-D law
 ``control3d.law`` (auv_fsmc_controller.laws3d) on the measured 6-DOF state and the 3-D
@@ -29,10 +31,9 @@ import time
 
 from rclpy.clock import Clock, ClockType
 
-from auv_common import health, ros_io
+from auv_common import health, inputs, ros_io
 from auv_common.config import ConfigError
 from auv_common.ros_runtime import SuiteNode, declare_3d, declare_and_validate, run_node
-from auv_fsmc_controller import inputs
 from auv_fsmc_controller.actuation import allocate, allocate3, allocation_from_config
 from auv_fsmc_controller.controller import controller_from_config
 from auv_fsmc_controller.laws3d import law3_module
@@ -59,7 +60,10 @@ class FsmcControllerNode(SuiteNode):
                               "mission (path3d.*) needs 'remus100'", "plant.model")
         if self.actuated:
             self.alloc = allocation_from_config(cfg)
-            parts = (*PARTS, ros_io.TOPIC_ACTUATORS, *(PARTS3 if self.cfg3 else ()))
+            # 2-D: allocated at the water track's speed; 3-D: at the DVL's over ground (as
+            # its laws were tuned, docs/guidance3d.md)
+            parts = (*PARTS, ros_io.TOPIC_ACTUATORS,
+                     *(PARTS3 if self.cfg3 else (ros_io.TOPIC_WATER,)))
             self.pub_actuators = self.create_publisher(ros_io.JointState,
                                                        ros_io.TOPIC_ACTUATOR_CMD,
                                                        ros_io.QOS_PUBLISH)
@@ -156,25 +160,31 @@ class FsmcControllerNode(SuiteNode):
             if self.law3 is not None else ros_io.ControllerReference(
                 parts[ros_io.TOPIC_LOS], parts[ros_io.TOPIC_REFERENCE],
                 parts[ros_io.TOPIC_FEEDFORWARD])
-        act = ALL_STOP
+        act, u_r = ALL_STOP, 0.0
         if self.actuated:
             try:
                 act = ros_io.actuators_from_msg(parts[ros_io.TOPIC_ACTUATORS])
             except ValueError as exc:
                 act = (math.nan,) * 3
                 self.reject(f"{ros_io.TOPIC_ACTUATORS} at t_ns={t_ns}: {exc}")
+            try:
+                u_r = (full[6] if self.cfg3
+                       else ros_io.water_from_msg(parts[ros_io.TOPIC_WATER])[0])
+            except ValueError as exc:
+                u_r = math.nan
+                self.reject(f"{ros_io.TOPIC_WATER} at t_ns={t_ns}: {exc}")
         if not (ros_io.all_finite(full) and ros_io.all_finite(ref.values())
-                and ros_io.all_finite(act)):
+                and ros_io.all_finite(act) and math.isfinite(u_r)):
             self.reject(f"non-finite input at t_ns={t_ns}: zero wrench")
             self.publish_zero(t_ns)
             return
         if self.law3 is not None:
-            self.compute3(t_ns, full, ref, act)
+            self.compute3(t_ns, full, u_r, ref, act)
             return
         c = self.controller.update(t_ns * 1e-9, state, ref)
         sat_u, sat_q, command = c.saturated_u, c.saturated_q, ALL_STOP
         if self.actuated and ros_io.all_finite((c.tau_u, c.tau_q)):
-            a = allocate(self.alloc, full, act, c.tau_u, c.tau_q, self.dt)
+            a = allocate(self.alloc, full, u_r, act, c.tau_u, c.tau_q, self.dt)
             sat_u, sat_q, command = sat_u or a.sat_u, sat_q or a.sat_q, a.cmd
             self.shortfall.add(max(abs(c.tau_u - a.tau_u) / self.cfg["controller.tau_u_max"],
                                    abs(c.tau_q - a.tau_q) / self.cfg["controller.tau_q_max"]))
@@ -190,8 +200,8 @@ class FsmcControllerNode(SuiteNode):
         self.pub_gains.publish(ros_io.fill_gains(self.gains_out, t_ns, c.kappa_u, c.kappa_q,
                                                  sat_u, sat_q))
 
-    def compute3(self, t_ns: int, y: tuple[float, ...], ref: ros_io.ControllerReference3,
-                 act: tuple[float, ...]) -> None:
+    def compute3(self, t_ns: int, y: tuple[float, ...], u_r: float,
+                 ref: ros_io.ControllerReference3, act: tuple[float, ...]) -> None:
         """A 3-D law's step on finite inputs: its wrench allocated (allocate3), the observers
         given what the actuators achieve, the answer published."""
         self.law3_state, c = self.law3.step(self.law3_params, self.law3_state, t_ns * 1e-9, y,
@@ -200,7 +210,7 @@ class FsmcControllerNode(SuiteNode):
             self.reject(f"non-finite wrench computed at t_ns={t_ns}: zero wrench")
             self.publish_zero(t_ns)
             return
-        a = allocate3(self.alloc, y, act, c.tau_u, c.tau_q, c.tau_r, self.dt)
+        a = allocate3(self.alloc, y, u_r, act, c.tau_u, c.tau_q, c.tau_r, self.dt)
         if not ros_io.all_finite(a.cmd):
             self.reject(f"non-finite actuator command computed at t_ns={t_ns}: all stop")
             self.publish_zero(t_ns)

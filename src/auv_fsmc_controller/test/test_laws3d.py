@@ -50,7 +50,7 @@ def test_pid_los_fin_angles_come_out_of_the_allocation_unchanged():
     st, c = pid_los.step(p, pid_los.start(p), 0.0, y, Ref(theta_d=0.0, psi_d=0.0))
     nose_up = -p.kp_theta * 0.02 - p.kd_theta * 0.01
     rudder = -p.kp_psi * 0.05 - p.kd_psi * -0.01
-    a = allocate3(ALLOC, y, (rudder, -nose_up, p.n_d), c.tau_u, c.tau_q, c.tau_r, 0.01)
+    a = allocate3(ALLOC, y, y[6], (rudder, -nose_up, p.n_d), c.tau_u, c.tau_q, c.tau_r, 0.01)
     assert a.cmd[1] == pytest.approx(-nose_up, rel=1e-12)  # REMUS: nose-down positive
     assert a.cmd[0] == pytest.approx(rudder, rel=1e-12)
     assert a.cmd[2] == pytest.approx(p.n_d, rel=1e-12)
@@ -94,21 +94,21 @@ def test_robust_yaw_observer_finds_a_constant_yaw_disturbance():
 def test_allocate_is_allocate3_with_the_heading_hold():
     y = (0.0, 0.0, 10.0, 0.01, 0.02, 0.1, 1.4, 0.01, 0.0, 0.0, 0.01, 0.02)
     act = (0.01, -0.02, 90.0)
-    assert allocate(ALLOC, y, act, 20.0, 0.5, 0.01) == allocate3(
-        ALLOC, y, act, 20.0, 0.5, heading_hold(ALLOC, y), 0.01)
+    assert allocate(ALLOC, y, 1.3, act, 20.0, 0.5, 0.01) == allocate3(
+        ALLOC, y, 1.3, act, 20.0, 0.5, heading_hold(ALLOC, y), 0.01)
 
 
 def test_allocate3_gives_the_yaw_moment_asked_within_the_rudders_reach():
     y = (0.0,) * 6 + (1.5, 0.0, 0.0, 0.0, 0.0, 0.0)
-    a = allocate3(ALLOC, y, (0.0, 0.0, 90.0), 0.0, 0.0, 0.5, 10.0)
+    a = allocate3(ALLOC, y, 1.5, (0.0, 0.0, 90.0), 0.0, 0.0, 0.5, 10.0)
     assert a.tau_r == pytest.approx(0.5, rel=1e-12) and not a.sat_r
     assert a.cmd[0] == pytest.approx(0.5 / rudder_yaw_moment(MODEL, 1.0, 1.5))
     assert a.cmd[0] > 0.0  # starboard
-    big = allocate3(ALLOC, y, (0.0, 0.0, 90.0), 0.0, 0.0, 50.0, 10.0)
+    big = allocate3(ALLOC, y, 1.5, (0.0, 0.0, 90.0), 0.0, 0.0, 50.0, 10.0)
     assert big.cmd[0] == MODEL.delta_max_r and big.sat_r
     assert big.tau_r == pytest.approx(rudder_yaw_moment(MODEL, MODEL.delta_max_r, 1.5))
-    slow = allocate3(ALLOC, (0.0,) * 6 + (0.1, 0.0, 0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
-                     0.0, 0.0, 0.1, 10.0)
+    slow = allocate3(ALLOC, (0.0,) * 6 + (1.5, 0.0, 0.0, 0.0, 0.0, 0.0), 0.1, (0.0, 0.0, 0.0),
+                     0.0, 0.0, 0.1, 10.0)  # 1.5 m/s over ground, 0.1 through the water
     assert slow.sat_r and slow.sat_q
     assert stern_pitch_moment(MODEL, 1.0, 1.5) < 0.0 < rudder_yaw_moment(MODEL, 1.0, 1.5)
 

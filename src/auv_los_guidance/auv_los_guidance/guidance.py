@@ -79,6 +79,8 @@ class GuidanceParams(NamedTuple):
     cf_omega: float  # rad/s, command filter natural frequency
     cf_q_max: float  # rad/s, command filter magnitude limit
     cf_rate_max: float  # rad/s^2, command filter rate limit
+    current_gain: float  # speed policy: U_d + current_gain * max(0, c_hat) (0: off)
+    current_omega: float  # rad/s, bandwidth of the along-path current estimate c_hat
 
 
 class GuidanceState(NamedTuple):
@@ -94,6 +96,8 @@ class GuidanceState(NamedTuple):
     q_y_dot: float
     xi: float  # rad, command filter compensation
     q_d_raw: float  # rad/s, eq. (18) of the last sample (the command filter's input)
+    c_y: float  # m/s, the along-path current estimate c_hat, and its rate
+    c_y_dot: float
 
 
 class GuidanceOutput(NamedTuple):
@@ -117,11 +121,13 @@ class GuidanceOutput(NamedTuple):
     q_d: float  # rad/s, eq. (18) (command filter: its output q_c)
     q_d_dot: float  # rad/s^2
     sigma: float  # rad, nu_e - nu_los fed to eq. (24) (command filter: sigma - xi)
+    c_hat: float  # m/s, estimated current along the path (positive: with the vehicle)
+    U_d: float  # m/s, the desired speed the policy gives (guidance.U_d when it is off)
 
 
 def guidance_start(s0: float) -> GuidanceState:
     """The state before the first sample, virtual target at s0."""
-    return GuidanceState(False, 0.0, float(s0), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return GuidanceState(False, 0.0, float(s0), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 def target_rate(U_F: float, r_norm: float) -> float:
@@ -181,9 +187,29 @@ def plane_los(g: GuidanceParams, started: bool, h: float, alpha_y: float, alpha_
     return PlaneOutput(nu_los, nu_los_dot, a_y, alpha_dot, q_y, q_d, q_d_dot, xi, q_raw, sigma)
 
 
+def along_path_current(theta: float, du: float, dw: float, c_F: float, s_F: float) -> float:
+    """m/s: the current's component along the path tangent (c_F, -s_F) of the (x, z) plane,
+    for the body's velocity over ground minus its velocity through the water (du, dw) [m/s]
+    at pitch theta (the current in body axes, rotated to the world's by theta)."""
+    cth, sth = math.cos(theta), math.sin(theta)
+    return (cth * du + sth * dw) * c_F + (sth * du - cth * dw) * s_F
+
+
+def speed_policy(g: GuidanceParams, c_hat: float, c_hat_dot: float) -> tuple[float, float]:
+    """(U_d, its rate): guidance.U_d raised by current_gain times the along-path current
+    estimate where it follows the vehicle, so the vehicle flies faster through the water
+    and its fins keep their authority (docs/remus100.md, "Speed policy")."""
+    if g.current_gain > 0.0 and c_hat > 0.0:
+        return g.U_d + g.current_gain * c_hat, g.current_gain * c_hat_dot
+    return g.U_d, 0.0
+
+
 def guidance_step(g: GuidanceParams, path: PathParams, st: GuidanceState, t: float,
-                  state: Sequence[float]) -> tuple[GuidanceState, GuidanceOutput]:
-    """Guidance outputs at time t [s] for state (x, z, theta, u, w, q), and the next state."""
+                  state: Sequence[float], water: Sequence[float]
+                  ) -> tuple[GuidanceState, GuidanceOutput]:
+    """Guidance outputs at time t [s] for state (x, z, theta, u, w, q) and the water track's
+    (u_r, w_r) [m/s] (the body's velocity through the water; (u, w) where none is measured),
+    and the next state."""
     h = t - st.t if st.started else 0.0
     s = st.s + h * st.s_dot  # explicit Euler on eq. (17)
     x, z, theta, u, w, _ = state
@@ -197,14 +223,21 @@ def guidance_step(g: GuidanceParams, path: PathParams, st: GuidanceState, t: flo
     s_dot = target_rate(U_F, p.r_norm)
     o = plane_los(g, st.started, h, st.alpha_y, st.alpha_y_dot, st.q_y, st.q_y_dot, st.xi,
                   st.q_d_raw, x_e, z_e, nu_e, p.kappa, U, U_F, alpha)
-    U_d = g.U_d
+    c = along_path_current(theta, u - water[0], w - water[1], p.c_F, p.s_F)
+    if st.started:
+        c_y, c_y_dot = differentiate(g.current_omega, h,
+                                     differentiator_decay(g.current_omega, h), st.c_y,
+                                     st.c_y_dot, c)
+    else:
+        c_y, c_y_dot = c, 0.0
+    U_d, U_d_dot = speed_policy(g, c_y, c_y_dot)
     u_d = U_d * cos_alpha  # eq. (20)
-    u_d_dot = -U_d * sin_alpha * o.alpha_dot
+    u_d_dot = U_d_dot * cos_alpha - U_d * sin_alpha * o.alpha_dot
     return (GuidanceState(True, t, s, s_dot, o.alpha_y, o.alpha_dot, o.q_y, o.q_d_dot, o.xi,
-                          o.q_raw),
+                          o.q_raw, c_y, c_y_dot),
             GuidanceOutput(s, s_dot, p.x_F, p.z_F, p.nu_F, p.kappa, x_e, z_e, nu_e, o.nu_los,
                            o.nu_los_dot, U, U_F, alpha, o.alpha_dot, u_d, u_d_dot, o.q_d,
-                           o.q_d_dot, o.sigma))
+                           o.q_d_dot, o.sigma, c_y, U_d))
 
 
 class LosGuidance:
@@ -235,9 +268,13 @@ class LosGuidance:
         """New gains from a validated config; path, virtual target and filters carry on."""
         self.g = guidance_params_from_config(cfg)
 
-    def update(self, t: float, state: Sequence[float]) -> GuidanceOutput:
-        """Guidance outputs at time t [s] for state (x, z, theta, u, w, q)."""
-        self.state, out = guidance_step(self.g, self._path, self.state, float(t), state)
+    def update(self, t: float, state: Sequence[float],
+               water: Sequence[float] | None = None) -> GuidanceOutput:
+        """Guidance outputs at time t [s] for state (x, z, theta, u, w, q) and the water
+        track's (u_r, w_r) [m/s] (None: none measured, the current estimate stays 0)."""
+        if water is None:
+            water = (state[3], state[4])
+        self.state, out = guidance_step(self.g, self._path, self.state, float(t), state, water)
         return out
 
 
@@ -249,11 +286,13 @@ def command_filter_on(cfg: Mapping[str, object], law: str | None = None) -> bool
 
 def guidance_params(k1: float, k2: float, delta_z: float, gamma: float, U_d: float,
                     diff_omega: float, command_filter: bool = False, cf_omega: float = 40.0,
-                    cf_q_max: float = 0.3, cf_rate_max: float = 1.0) -> GuidanceParams:
+                    cf_q_max: float = 0.3, cf_rate_max: float = 1.0, current_gain: float = 0.0,
+                    current_omega: float = 0.5) -> GuidanceParams:
     """GuidanceParams with every number a float (the compiled loop is typed on them)."""
     return GuidanceParams(float(k1), float(k2), float(delta_z), float(gamma), float(U_d),
                           float(diff_omega), bool(command_filter), float(cf_omega),
-                          float(cf_q_max), float(cf_rate_max))
+                          float(cf_q_max), float(cf_rate_max), float(current_gain),
+                          float(current_omega))
 
 
 def guidance_params_from_config(cfg: Mapping[str, object], law: str | None = None
@@ -261,7 +300,8 @@ def guidance_params_from_config(cfg: Mapping[str, object], law: str | None = Non
     """Gains of a validated flat config; ``law`` overrides controller.law where
     guidance.command_filter is 'auto'."""
     g = {k: cfg[f"guidance.{k}"] for k in ("k1", "k2", "delta_z", "gamma", "U_d", "diff_omega",
-                                           "cf_omega", "cf_q_max", "cf_rate_max")}
+                                           "cf_omega", "cf_q_max", "cf_rate_max",
+                                           "current_gain", "current_omega")}
     return guidance_params(command_filter=command_filter_on(cfg, law), **g)
 
 

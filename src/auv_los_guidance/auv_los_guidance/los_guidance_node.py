@@ -16,13 +16,16 @@ A params file with path3d.* (a 3-D mission, docs/guidance3d.md) runs the 3-D gui
 vertical plane (and r_d, r_d_dot), /guidance/los_horizontal, /guidance/horizontal_error,
 /guidance/heading, /guidance/pitch and /guidance/target_pose its horizontal plane and ALOS;
 /guidance/progress its path's end. A 3-D mission takes no /mission/path (rejected, path kept).
+
+guidance.current_gain > 0 on plant.model remus100 (the speed policy, docs/remus100.md): each
+/auv/state is taken with the /auv/water_velocity of its stamp, in either order.
 """
 
 from __future__ import annotations
 
 import time
 
-from auv_common import events, health, ros_io
+from auv_common import events, health, inputs, ros_io
 from auv_common.config import ConfigError
 from auv_common.paths import WaypointPath, last_waypoint, nearest_s, path_end
 from auv_common.ros_runtime import SuiteNode, declare_3d, declare_and_validate, run_node
@@ -43,8 +46,17 @@ class LosGuidanceNode(SuiteNode):
         if self.cfg3 and not self.six_dof:
             raise ConfigError(f"parameter 'plant.model' = {cfg['plant.model']!r}: a 3-D "
                               "mission (path3d.*) needs 'remus100'", "plant.model")
+        if self.cfg3 and cfg["guidance.current_gain"] > 0.0:
+            raise ConfigError("parameter 'guidance.current_gain' = "
+                              f"{cfg['guidance.current_gain']}: the speed policy is the 2-D "
+                              "guidance's; a 3-D mission (path3d.*) takes 0",
+                              "guidance.current_gain")
         self.guidance = (guidance3_from_config({**cfg, **self.cfg3}) if self.cfg3
                          else guidance_from_config(cfg))
+        # the speed policy's current estimate: state and water track of one stamp
+        self.water = (inputs.StampedInputs((ros_io.TOPIC_STATE, ros_io.TOPIC_WATER),
+                                           ros_io.TOPIC_STATE)
+                      if self.six_dof and cfg["guidance.current_gain"] > 0.0 else None)
         self.radius = cfg["path.waypoints.radius"]  # m: a mission's arcs
         # mission end (inf: none; sim_node stops there) and its last waypoint
         self.s_end = self.guidance.s_end if self.cfg3 else path_end(self.guidance.path)
@@ -57,8 +69,14 @@ class LosGuidanceNode(SuiteNode):
                                    ros_io.TOPIC_FEEDFORWARD, ros_io.TOPIC_FRENET_ERROR,
                                    ros_io.TOPIC_VIRTUAL_TARGET, ros_io.TOPIC_PROGRESS,
                                    *(ros_io.GUIDANCE3_TOPICS if self.cfg3 else ()))}
-        self.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, self.on_state,
-                                 ros_io.QOS_RELIABLE)
+        if self.water is None:
+            self.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, self.on_state,
+                                     ros_io.QOS_RELIABLE)
+        else:
+            for topic in self.water.topics:
+                self.create_subscription(ros_io.SUITE_TOPICS[topic], topic,
+                                         lambda msg, topic=topic: self.on_part(topic, msg),
+                                         ros_io.QOS_RELIABLE)
         self.create_subscription(ros_io.PathMsg, ros_io.TOPIC_MISSION, self.on_mission,
                                  ros_io.qos_for(ros_io.TOPIC_MISSION, "subscribe"))
         self.out = ros_io.new_guidance_msgs(three_d=bool(self.cfg3))
@@ -129,7 +147,17 @@ class LosGuidanceNode(SuiteNode):
         self.get_logger().warning(f"joined at t = {t:.2f} s: virtual target resumed at "
                                   f"s = {self.guidance.s:.3f}")
 
-    def on_state(self, msg: ros_io.Odometry) -> None:
+    def on_part(self, topic: str, msg) -> None:
+        """The speed policy's inputs: a state goes on with the water track of its stamp;
+        a re-published or stale state goes on alone (answered as on_state answers it)."""
+        offer = self.water.offer(topic, ros_io.stamp_ns(msg.header.stamp), msg)
+        if offer.kind == inputs.COMPLETE:
+            self.on_state(offer.parts[ros_io.TOPIC_STATE], offer.parts[ros_io.TOPIC_WATER])
+        elif topic == ros_io.TOPIC_STATE and offer.kind in (inputs.REPEAT, inputs.STALE):
+            self.on_state(msg)
+
+    def on_state(self, msg: ros_io.Odometry, water_msg: ros_io.TwistStamped | None = None
+                 ) -> None:
         t_ns = ros_io.stamp_ns(msg.header.stamp)
         if self.last_t_ns is not None and t_ns <= self.last_t_ns:
             if t_ns == self.last_t_ns and self.last_good is not None:
@@ -151,18 +179,29 @@ class LosGuidanceNode(SuiteNode):
         changed = self.take_changes(t_ns)
         if changed is not None:  # gains set at runtime act from this step
             self.guidance.retune({**changed, **self.cfg3})
+        water = None
+        if water_msg is not None:
+            try:
+                u_r, _, w_r = ros_io.water_from_msg(water_msg)
+                water = (u_r, w_r)
+            except ValueError as exc:
+                water = (float("nan"),) * 2
+                self.reject(f"{ros_io.TOPIC_WATER} at t_ns={t_ns}: {exc}")
         g = None
-        if ros_io.all_finite(state):
+        if ros_io.all_finite(state) and (water is None or ros_io.all_finite(water)):
             if self.last_t_ns is None and t_ns > 0:
                 self.resume(t_ns, state)
             if self.mission is not None:
                 self.take_mission(t_ns, state)
-            g = self.guidance.update(t_ns * 1e-9, state)
+            g = (self.guidance.update(t_ns * 1e-9, state) if water is None
+                 else self.guidance.update(t_ns * 1e-9, state, water))
             if not ros_io.all_finite(g):
                 self.reject(f"non-finite guidance output at t_ns={t_ns}: holding last output")
                 g = None
-        else:
+        elif not ros_io.all_finite(state):
             self.reject(f"non-finite state at t_ns={t_ns}: holding last output")
+        else:
+            self.reject(f"non-finite water track at t_ns={t_ns}: holding last output")
         if g is None:  # rejected: answer with the held output, keep the stamp order as it was
             if self.last_good is not None:
                 self.publish(t_ns, self.last_good)

@@ -411,3 +411,49 @@ def test_command_filter_compensation_is_bounded_and_decays():
 
 def test_command_filter_holds_for_no_time_step():
     assert command_filter(40.0, 0.3, 1.0, 6.0, 0.0, 0.2, 0.1, 0.05, 0.3, 9.0) == (0.2, 0.1, 0.05)
+
+
+def test_along_path_current_projects_the_world_current_on_the_tangent():
+    """The current (body velocity over ground minus through the water, in body axes) rotated
+    to the world and projected on the path's unit tangent, here from a finite difference of
+    the tanh path (an independent reference for c_F, s_F)."""
+    from auv_common.paths import path_point
+    from auv_los_guidance.guidance import along_path_current
+
+    rng = np.random.default_rng(3)
+    path = TanhDepthPath(10.0, 0.5, 75.0, 25.0).params()
+    for s in (0.0, 60.0, 75.0, 90.0):
+        p = path_point(path, s)
+        h = 1e-5
+        a, b = path_point(path, s - h), path_point(path, s + h)
+        t = np.array([b.x_F - a.x_F, b.z_F - a.z_F])
+        t /= np.linalg.norm(t)
+        for _ in range(5):
+            theta = rng.uniform(-0.5, 0.5)
+            c_world = rng.uniform(-0.5, 0.5, 2)  # (north, down)
+            rot = np.array([[math.cos(theta), math.sin(theta)],
+                            [-math.sin(theta), math.cos(theta)]])  # body (u, w) -> (x, z)
+            du, dw = np.linalg.solve(rot, c_world)
+            got = along_path_current(theta, du, dw, p.c_F, p.s_F)
+            assert got == pytest.approx(float(t @ c_world), abs=1e-9)
+
+
+def test_speed_policy_raises_u_d_in_a_following_current_only():
+    from auv_los_guidance.guidance import speed_policy
+
+    off = GAINS._replace(current_gain=0.0)
+    on = GAINS._replace(current_gain=3.0)
+    assert speed_policy(off, 0.4, 0.1) == (GAINS.U_d, 0.0)
+    assert speed_policy(on, 0.4, 0.1) == pytest.approx((GAINS.U_d + 1.2, 0.3))
+    assert speed_policy(on, -0.4, 0.1) == (GAINS.U_d, 0.0)  # a head current: U_d as set
+
+
+def test_guidance_without_a_water_track_is_the_guidance_with_one_that_reads_no_current():
+    """update(t, state) takes (u, w) as the water track: no current, U_d unchanged."""
+    gains = GAINS._replace(current_gain=3.0)
+    path = TanhDepthPath(10.0, 0.5, 75.0, 25.0)
+    a, b = LosGuidance(path, gains, 0.0), LosGuidance(path, gains, 0.0)
+    for k in range(50):
+        state = (0.1 * k, 5.2, 0.01, 1.4, 0.02, 0.0)
+        ga, gb = a.update(0.01 * k, state), b.update(0.01 * k, state, (1.4, 0.02))
+        assert ga == gb and ga.c_hat == 0.0 and ga.U_d == gains.U_d

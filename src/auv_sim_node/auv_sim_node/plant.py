@@ -128,13 +128,18 @@ def plant_step(p: PlantParams, t: float, s: State, tau_u: float, tau_q: float) -
 
 
 # -- the vehicle interface of the closed loop (auv_evaluation.closed_loop binds these) --------
-# A vehicle is a module with these five functions over its own parameter type and state; the
+# A vehicle is a module with these seven functions over its own parameter type and state; the
 # paper's vehicle state is the measured state, with no sensors, actuators or random draws.
 
 
 def vehicle_measure(p: PlantParams, v: State, draws: object, k: int) -> State:
     """What the stack sees at step k: (x, z, theta, u, w, q); here the true state."""
     return v
+
+
+def vehicle_water(p: PlantParams, v: State, draws: object, k: int) -> tuple[float, float]:
+    """The body's (u, w) through the water at step k: the paper's vehicle meets no current."""
+    return v[3], v[4]
 
 
 def vehicle_vertical(p: PlantParams, v: State) -> State:

@@ -28,10 +28,13 @@ from auv_vehicles.remus100 import (
     remus_params,
     remus_step,
     steady_propeller,
+    water_velocity,
 )
 
 NOISE_COLUMNS = 12  # one white number per state quantity and step
-DRAW_COLUMNS = NOISE_COLUMNS + 1  # and one for the current's variation
+CURRENT_COLUMN = NOISE_COLUMNS  # and one for the current's variation
+WATER_COLUMNS = (13, 14, 15)  # and three for the water track (u_r, v_r, w_r)
+DRAW_COLUMNS = 16
 
 
 class RemusSim(NamedTuple):
@@ -46,6 +49,8 @@ class RemusSim(NamedTuple):
     gm_mu: float  # 1/s
     gm_sigma: float  # m/s^1.5
     dt: float  # s
+    water_std: float  # m/s, the water track's white-noise std per axis
+    water_bias: float  # m/s, its constant bias per axis
 
 
 def white(draws: Any, k: int) -> State:
@@ -57,6 +62,15 @@ def white(draws: Any, k: int) -> State:
 def remus_measure(sp: RemusSim, s: State, w: State) -> State:
     """The measured 6-DOF state for true state ``s`` and white numbers ``w``."""
     return measure(s, w, sp.bias, sp.std)
+
+
+def remus_water(sp: RemusSim, s: State, gm: float, draws: Any, k: int) -> Vec3:
+    """The water track at step k: the body's velocity through the water (u_r, v_r, w_r)
+    [m/s] in the present current, plus bias and step k's white noise (columns 13-15)."""
+    u_r, v_r, w_r = water_velocity(s, remus_current(sp, gm))
+    b, sd = sp.water_bias, sp.water_std
+    return (u_r + b + sd * draws[k, 13], v_r + b + sd * draws[k, 14],
+            w_r + b + sd * draws[k, 15])
 
 
 def vertical(s: State) -> tuple[float, float, float, float, float, float]:
@@ -110,7 +124,8 @@ def remus_sim_from_config(cfg: Mapping[str, Any],
     return RemusSim(remus_params(coeffs, float(cfg["sim.dt"]), int(cfg["sim.substeps"])),
                     sensor_tuple(cfg, "std"), sensor_tuple(cfg, "bias"), float(c["speed"]),
                     float(c["direction"]), float(c["vertical"]), float(c["gm_mu"]),
-                    float(c["gm_sigma"]), float(cfg["sim.dt"]))
+                    float(c["gm_sigma"]), float(cfg["sim.dt"]),
+                    float(cfg["noise.water_speed_std"]), float(cfg["noise.water_speed_bias"]))
 
 
 def remus_start(sp: RemusSim, cfg: Mapping[str, Any]) -> tuple[State, Actuators, float]:
@@ -127,24 +142,29 @@ def remus_start(sp: RemusSim, cfg: Mapping[str, Any]) -> tuple[State, Actuators,
 
 class RemusDraws:
     """The random numbers of a run, step by step, from the configured seeds: the sensors'
-    from ``noise.seed``, the current's from ``current.seed`` (numpy's PCG64). Row k of
-    :func:`remus_draws` equals the k-th :meth:`next`."""
+    from ``noise.seed``, the current's from ``current.seed``, the water track's from a stream
+    spawned off ``noise.seed`` (numpy's PCG64; the first two as before the water track came).
+    Row k of :func:`remus_draws` equals the k-th :meth:`next`."""
 
     def __init__(self, cfg: Mapping[str, Any]) -> None:
-        self.noise = np.random.default_rng(int(cfg["noise.seed"]))
+        seed = int(cfg["noise.seed"])
+        self.noise = np.random.default_rng(seed)
         self.current = np.random.default_rng(int(cfg["current.seed"]))
+        self.water = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1,)))
 
     def next(self) -> np.ndarray:
         """One step's DRAW_COLUMNS numbers."""
         return np.concatenate((self.noise.standard_normal(NOISE_COLUMNS),
-                               self.current.standard_normal(1)))
+                               self.current.standard_normal(1),
+                               self.water.standard_normal(len(WATER_COLUMNS))))
 
 
 def remus_draws(cfg: Mapping[str, Any], n: int) -> np.ndarray:
     """The random numbers of n steps, (n, DRAW_COLUMNS)."""
     d = RemusDraws(cfg)
     return np.concatenate((d.noise.standard_normal((n, NOISE_COLUMNS)),
-                           d.current.standard_normal((n, 1))), axis=1)
+                           d.current.standard_normal((n, 1)),
+                           d.water.standard_normal((n, len(WATER_COLUMNS)))), axis=1)
 
 
 class RemusPlant:
@@ -167,6 +187,10 @@ class RemusPlant:
         """What the sensors give at step k."""
         return remus_measure(self.sim, self.state, white(self.row, 0))
 
+    def water(self) -> Vec3:
+        """What the water track gives at step k (:func:`remus_water`)."""
+        return remus_water(self.sim, self.state, self.gm, self.row, 0)
+
     def vertical(self) -> tuple[float, float, float, float, float, float]:
         """The true (x, z, theta, u, w, q)."""
         return vertical(self.state)
@@ -178,7 +202,8 @@ class RemusPlant:
         """One control period with the actuators driven toward ``cmd``; the new true state."""
         before = self.act
         self.state, self.act, self.gm = remus_advance(self.sim, self.t, self.state, self.act,
-                                                      self.gm, cmd, self.row[0, 12])
+                                                      self.gm, cmd,
+                                                      self.row[0, CURRENT_COLUMN])
         self.rates = ((self.act[0] - before[0]) / self.sim.dt,
                       (self.act[1] - before[1]) / self.sim.dt)
         self.k += 1

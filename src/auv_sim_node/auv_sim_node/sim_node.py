@@ -1,7 +1,8 @@
 """sim_node: the true plant over DDS. Publishes /clock and /auv/state, applies /cmd/wrench.
 
 plant.model remus100 (docs/remus100.md): /auv/state is the measured 6-DOF state, the true one
-goes to /auv/state_true and the actuators' to /auv/actuators; the sim applies /cmd/actuators
+goes to /auv/state_true, the DVL's water track to /auv/water_velocity and the actuators' to
+/auv/actuators; the sim applies /cmd/actuators
 (a wrench is what the controller's law asked, not a command this vehicle takes).
 
 lockstep: publish state k, wait for the wrench (actuator command) stamped k, integrate to k+1.
@@ -92,6 +93,9 @@ class SimNode(SuiteNode):
             self.state_out = ros_io.state6_msg(0, (0.0,) * 12)
             self.state_true_out = ros_io.state6_msg(0, (0.0,) * 12)
             self.actuators_out = ros_io.actuators_msg(0, (0.0,) * 3)
+            self.water_out = ros_io.water_msg(0, (0.0,) * 3)
+            self.pub_water = self.create_publisher(ros_io.TwistStamped, ros_io.TOPIC_WATER,
+                                                   ros_io.QOS_PUBLISH)
             self.pub_state_true = self.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE_TRUE,
                                                         ros_io.QOS_PUBLISH)
             self.pub_actuators = self.create_publisher(ros_io.JointState, ros_io.TOPIC_ACTUATORS,
@@ -175,6 +179,7 @@ class SimNode(SuiteNode):
                                                              self.plant.act, self.plant.rates))
             self.pub_state_true.publish(ros_io.fill_state6(self.state_true_out, t_ns,
                                                            self.plant.state))
+            self.pub_water.publish(ros_io.fill_water(self.water_out, t_ns, self.plant.water()))
             self.pub_clock.publish(ros_io.fill_clock(self.clock_out, t_ns))
             self.pub_state.publish(ros_io.fill_state6(self.state_out, t_ns,
                                                       self.plant.measured()))

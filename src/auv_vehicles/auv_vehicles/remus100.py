@@ -240,6 +240,22 @@ def rotation(phi: float, theta: float, psi: float) -> tuple[float, float, float,
     return rotation_sc(sin(phi), cos(phi), sin(theta), cos(theta), sin(psi), cos(psi))
 
 
+def current_in_body(R: tuple[float, float, float, float, float, float, float, float, float],
+                    v_c: Vec3) -> Vec3:
+    """nu_c = R^T v_c: the NED current v_c [m/s] in the body axes of R = R_b^n (row by row)."""
+    r11, r12, r13, r21, r22, r23, r31, r32, r33 = R
+    vn, ve, vd = v_c
+    return (r11 * vn + r21 * ve + r31 * vd, r12 * vn + r22 * ve + r32 * vd,
+            r13 * vn + r23 * ve + r33 * vd)
+
+
+def water_velocity(s: State, v_c: Vec3) -> Vec3:
+    """(u_r, v_r, w_r) [m/s]: the body's velocity through the water, nu - nu_c, in the current
+    v_c [m/s, NED] (what a DVL's water track measures)."""
+    uc, vc, wc = current_in_body(rotation(s[3], s[4], s[5]), v_c)
+    return s[6] - uc, s[7] - vc, s[8] - wc
+
+
 def euler_rates(phi: float, theta: float, p: float, q: float, r: float) -> Vec3:
     """(phi', theta', psi') = T(Theta) (p, q, r) (Fossen 2021 eqs. 2.28-2.29); singular at
     theta = +-pi/2, where zyx Euler angles are not defined."""
@@ -452,14 +468,12 @@ def derivative(p: RemusParams, s: State, act: Actuators, v_c: Vec3) -> State:
     kinematics J(eta) nu (Fossen 2021 eqs. 2.18-2.29) with the absolute velocity, kinetics
     with the relative one (module docstring)."""
     x, y, z, phi, theta, psi, u, v, w, pr, q, r = s
-    vn, ve, vd = v_c
     sphi, cphi = sin(phi), cos(phi)
     sth, cth = sin(theta), cos(theta)
     spsi, cpsi = sin(psi), cos(psi)
-    r11, r12, r13, r21, r22, r23, r31, r32, r33 = rotation_sc(sphi, cphi, sth, cth, spsi, cpsi)
-    uc = r11 * vn + r21 * ve + r31 * vd  # nu_c = R^T v_c
-    vc = r12 * vn + r22 * ve + r32 * vd
-    wc = r13 * vn + r23 * ve + r33 * vd
+    R = rotation_sc(sphi, cphi, sth, cth, spsi, cpsi)
+    r11, r12, r13, r21, r22, r23, r31, r32, r33 = R
+    uc, vc, wc = current_in_body(R, v_c)
     f0, f1, f2, f3, f4, f5 = net_force(p, sphi, cphi, sth, cth, u - uc, v - vc, w - wc, pr, q,
                                        r, act)
     m0, m1, m2, m3, m4, m5 = p.Minv

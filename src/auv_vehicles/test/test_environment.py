@@ -56,3 +56,21 @@ def test_measure_adds_bias_and_scaled_white_noise():
     s, white, bias, std = (tuple(rng.normal(size=12)) for _ in range(4))
     assert np.array_equal(measure(s, white, bias, std),
                           np.array(s) + np.array(bias) + np.array(std) * np.array(white))
+
+
+def test_water_velocity_is_the_body_velocity_less_the_current_in_body_axes():
+    """nu - R^T v_c, R from scipy's ZYX Euler rotation (an independent reference)."""
+    from scipy.spatial.transform import Rotation
+
+    from auv_vehicles.remus100 import water_velocity
+
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        phi, theta, psi = rng.uniform(-1.2, 1.2, 3)
+        s = (1.0, 2.0, 3.0, phi, theta, psi, *rng.uniform(-2.0, 2.0, 6))
+        v_c = tuple(rng.uniform(-0.5, 0.5, 3))
+        R = Rotation.from_euler("ZYX", [psi, theta, phi]).as_matrix()  # body to NED
+        want = np.array(s[6:9]) - R.T @ np.array(v_c)
+        assert np.allclose(water_velocity(s, v_c), want, rtol=0.0, atol=1e-14)
+    level = (0.0,) * 6 + (1.5, 0.0, 0.0, 0.0, 0.0, 0.0)
+    assert water_velocity(level, current_ned(0.4, 0.0, 0.0)) == pytest.approx((1.1, 0.0, 0.0))

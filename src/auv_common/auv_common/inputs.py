@@ -1,6 +1,7 @@
-"""The controller's inputs of one stamp, gathered from separate topics (ROS-free).
+"""A node's inputs of one stamp, gathered from separate topics (ROS-free).
 
-The state and the guidance messages of stamp k come on four topics, in any order. The first
+The controller's state and guidance messages of stamp k come on four topics or more, the
+guidance's state and water track on two, in any order. The first
 message of a topic and stamp is kept: a later one of that stamp (a re-sent copy, or a stale
 message that carries the stamp of a set still being gathered) never replaces it. Stamps at or
 before the last completed set are not gathered again; a state of exactly that stamp is a

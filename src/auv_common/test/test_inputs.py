@@ -2,7 +2,7 @@
 
 from itertools import permutations
 
-from auv_fsmc_controller.inputs import (
+from auv_common.inputs import (
     COMPLETE,
     DUPLICATE,
     PENDING,
