@@ -60,18 +60,21 @@ close_node(node)  # not at interpreter exit: docs/reliability.md #32
 """
 
 
-def _with_true_scales(path, scales: dict) -> None:
-    """The REMUS example with plant.scale.* set (the true plant's coefficients off the file's)."""
+def _with_true_scales(path, scales: dict, current: dict | None = None) -> None:
+    """The REMUS example with plant.scale.* set (the true plant's coefficients off the file's)
+    and the current.* of ``current``."""
     doc = yaml.safe_load(REMUS.read_text())
     doc["/**"]["ros__parameters"]["plant"]["scale"] = scales
+    doc["/**"]["ros__parameters"]["current"].update(current or {})
     path.write_text(yaml.safe_dump(doc))
 
 
 def test_remus_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path):
-    """run_nodes.sh on the REMUS example with true-plant scales: the bag's true states, the
-    law's wrenches and the actuators are auv-offline's to 1e-12 (the sim scales the plant, the
-    controller's allocation keeps the file's model), every step of the actuated topics is in
-    it, and /auv/state is the noisy measurement of /auv/state_true."""
+    """run_nodes.sh on the REMUS example with true-plant scales and a following current: the
+    bag's true states, the guidance's u_d (the speed policy raises it from the water track),
+    the law's wrenches and the actuators are auv-offline's to 1e-12 (the sim scales the plant,
+    the controller's allocation keeps the file's model), every step of the actuated topics is
+    in it, and /auv/state is the noisy measurement of /auv/state_true."""
     from auv_common.config import load_params_file
     from auv_evaluation.bag import read_bag, trajectory
     from auv_evaluation.closed_loop import run_closed_loop, run_metrics
@@ -79,7 +82,8 @@ def test_remus_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path):
 
     bag, duration = tmp_path / "bag", 3.0
     config = tmp_path / "scaled.yaml"
-    _with_true_scales(config, {"CL_delta_s": 0.85, "M_qdot": 1.15, "KT_0": 0.9})
+    _with_true_scales(config, {"CL_delta_s": 0.85, "M_qdot": 1.15, "KT_0": 0.9},
+                      {"speed": 0.4, "direction": 0.0})  # with the vehicle: the policy acts
     p = runner.start("run_nodes", [RUN_NODES, "--config", config, "--duration", str(duration),
                                    "--record", bag])
     assert runner.wait(p, 300) and p.rc == 0, runner.logs()
@@ -92,11 +96,12 @@ def test_remus_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path):
     ref = run_closed_loop(load_params_file(config, {"scenario.duration": duration}))
     unscaled = run_closed_loop(load_params_file(REMUS, {"scenario.duration": duration}))
     assert len(t["t"]) == len(ref["t"]) == n
-    for col in ("x", "z", "theta", "u", "w", "q", "tau_u", "tau_q", "s", "nu_los", "q_d",
+    for col in ("x", "z", "theta", "u", "w", "q", "tau_u", "tau_q", "s", "nu_los", "q_d", "u_d",
                 "delta_r", "delta_s", "n", "delta_r_dot", "delta_s_dot"):
         scale = max(1.0, float(np.max(np.abs(ref[col]))))
         assert np.max(np.abs(t[col] - ref[col])) <= 1e-12 * scale, col
     assert np.max(np.abs(unscaled["delta_s"] - ref["delta_s"])) > 1e-4  # the scales acted
+    assert np.min(ref["u_d"][1:]) > 1.5 + 2.5 * 0.4  # the speed policy acted: U_d + 3 c_hat
     # the fins moved, within their limits, and the propeller turned
     assert 0.0 < np.max(np.abs(t["delta_s"])) <= np.radians(15.0) + 1e-12
     assert np.all(t["n"] > 0.0)
@@ -109,6 +114,18 @@ def test_remus_lockstep_over_dds_equals_the_in_process_loop(runner, tmp_path):
     dx = np.array([meas[k].pose.pose.position.x - true[k].pose.pose.position.x for k in true])
     dz = np.array([meas[k].pose.pose.position.z - true[k].pose.pose.position.z for k in true])
     assert 0.035 < np.std(dx) < 0.065 and 0.007 < np.std(dz) < 0.013
+    # the water track: every step, the true velocity through the water plus its 0.01 m/s noise
+    from auv_common.ros_io import state6_from_msg, water_from_msg
+    from auv_vehicles.remus100 import current_ned, water_velocity
+
+    water = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec: m
+             for _, m in msgs["/auv/water_velocity"]}
+    assert sorted(water) == sorted(true) and len(water) == n
+    v_c = current_ned(0.4, 0.0, 0.0)
+    dw = np.array([np.subtract(water_from_msg(water[k]),
+                               water_velocity(state6_from_msg(true[k]), v_c)) for k in true])
+    assert np.all((0.007 < np.std(dw, axis=0)) & (np.std(dw, axis=0) < 0.013))
+    assert np.all(np.abs(np.mean(dw, axis=0)) < 0.003)
     # auv-evaluate: the actuators' figure and the stern plane's figures of merit
     out = tmp_path / "eval"
     r = subprocess.run([str(VENV_BIN / "auv-evaluate"), str(bag), "--out", str(out),
