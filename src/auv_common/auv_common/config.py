@@ -320,7 +320,7 @@ SCHEMA: dict[str, ParamSpec] = _build_schema()
 # most often tries.
 TUNABLE: frozenset[str] = frozenset(
     [f"guidance.{k}" for k in ("k1", "k2", "delta_z", "gamma", "U_d", "diff_omega", "cf_omega",
-                               "cf_q_max", "cf_rate_max", "current_gain", "current_omega")]
+                               "cf_q_max", "cf_rate_max")]
     + [f"controller.{k}" for k in ("k3", "k4", "kappa_u", "kappa_q", "tau_u_max", "tau_q_max",
                                    "boundary_layer_u", "boundary_layer_q", "dob_omega_u",
                                    "dob_omega_q", "sigma_gain")]
@@ -333,6 +333,8 @@ STRUCTURAL: dict[str, str] = {
     "path.type": "the path's shape is chosen at start; send a new mission on /mission/path "
                  "instead",
     "sim.mode": "lockstep or realtime is chosen when the node starts",
+    "guidance.current_gain": "the speed policy's inputs (the water track beside each state) are "
+                             "chosen when the node starts",
 }
 
 

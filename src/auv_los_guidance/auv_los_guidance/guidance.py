@@ -121,7 +121,7 @@ class GuidanceOutput(NamedTuple):
     q_d: float  # rad/s, eq. (18) (command filter: its output q_c)
     q_d_dot: float  # rad/s^2
     sigma: float  # rad, nu_e - nu_los fed to eq. (24) (command filter: sigma - xi)
-    c_hat: float  # m/s, estimated current along the path (positive: with the vehicle)
+    c_hat: float  # m/s, estimated current along the path, with the vehicle positive (0: off)
     U_d: float  # m/s, the desired speed the policy gives (guidance.U_d when it is off)
 
 
@@ -223,13 +223,15 @@ def guidance_step(g: GuidanceParams, path: PathParams, st: GuidanceState, t: flo
     s_dot = target_rate(U_F, p.r_norm)
     o = plane_los(g, st.started, h, st.alpha_y, st.alpha_y_dot, st.q_y, st.q_y_dot, st.xi,
                   st.q_d_raw, x_e, z_e, nu_e, p.kappa, U, U_F, alpha)
-    c = along_path_current(theta, u - water[0], w - water[1], p.c_F, p.s_F)
-    if st.started:
-        c_y, c_y_dot = differentiate(g.current_omega, h,
-                                     differentiator_decay(g.current_omega, h), st.c_y,
-                                     st.c_y_dot, c)
-    else:
-        c_y, c_y_dot = c, 0.0
+    c_y, c_y_dot = 0.0, 0.0  # the policy off: no estimate (and none of its cost)
+    if g.current_gain > 0.0:
+        c = along_path_current(theta, u - water[0], w - water[1], p.c_F, p.s_F)
+        if st.started:
+            c_y, c_y_dot = differentiate(g.current_omega, h,
+                                         differentiator_decay(g.current_omega, h), st.c_y,
+                                         st.c_y_dot, c)
+        else:
+            c_y = c
     U_d, U_d_dot = speed_policy(g, c_y, c_y_dot)
     u_d = U_d * cos_alpha  # eq. (20)
     u_d_dot = U_d_dot * cos_alpha - U_d * sin_alpha * o.alpha_dot
