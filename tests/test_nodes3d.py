@@ -24,7 +24,7 @@ from auv_evaluation.evaluate import main as evaluate_main
 from auv_evaluation.figures3d import FIGURES3
 from auv_evaluation.mission3d import run
 from auv_live.scene import path3_from_run
-from dds_helpers import ROOT, RUN_NODES, read_mcap
+from dds_helpers import ROOT, RUN_NODES, VENV_BIN, read_mcap
 
 pytestmark = pytest.mark.processes
 
@@ -168,3 +168,14 @@ def test_a_3d_bag_replays_into_an_equal_bag(runner, tmp_path):
     assert ta.keys() == tb.keys() and len(ta["t"]) == 301
     for col in ta:
         assert np.array_equal(ta[col], tb[col]), col
+
+
+def test_a_3d_file_with_the_speed_policy_stops_the_guidance_naming_it(runner):
+    """The speed policy is the 2-D guidance's: a 3-D mission with guidance.current_gain > 0
+    stops los_guidance_node at start, naming the parameter."""
+    p = runner.start("guidance", [VENV_BIN / "los_guidance_node", "--ros-args", "--params-file",
+                                  str(LAWNMOWER), "-p", "guidance.current_gain:=3.0"])
+    assert runner.wait(p, 30), "node did not stop on a bad parameter"
+    assert p.rc == Exit.BAD_CONFIG, p.stderr()
+    lines = [line for line in p.stderr().splitlines() if "bad configuration" in line]
+    assert len(lines) == 1 and "'guidance.current_gain' = 3.0" in lines[0], p.stderr()
