@@ -89,10 +89,12 @@ class LosGuidanceNode(SuiteNode):
         self.start_diagnostics(cfg)
 
     def publish(self, t_ns: int, g) -> None:
-        self.pubs[ros_io.TOPIC_PROGRESS].publish(ros_io.fill_progress(
-            self.progress_out, t_ns, g.s, self.s_end, self.last_waypoint))
+        """The outputs stamped t_ns: what the controller waits for first (the guidance
+        messages' order), the progress the sim reads at a mission's end after them."""
         for topic, msg in self.fill(self.out, t_ns, g).items():
             self.pubs[topic].publish(msg)
+        self.pubs[ros_io.TOPIC_PROGRESS].publish(ros_io.fill_progress(
+            self.progress_out, t_ns, g.s, self.s_end, self.last_waypoint))
 
     def on_mission(self, msg: ros_io.PathMsg) -> None:
         """A mission: checked now, followed from the next state on (one not taken yet is

@@ -174,15 +174,15 @@ class SimNode(SuiteNode):
         t_ns = self.t_ns()
         if t_ns != self.sent_t_ns:  # a new step (not a re-publish): its wait starts here
             self.sent_t_ns, self.step_since = t_ns, time.monotonic()
-        if self.actuated:
+        if self.actuated:  # what the guidance waits for first; the rest while it computes
+            self.pub_clock.publish(ros_io.fill_clock(self.clock_out, t_ns))
+            self.pub_water.publish(ros_io.fill_water(self.water_out, t_ns, self.plant.water()))
+            self.pub_state.publish(ros_io.fill_state6(self.state_out, t_ns,
+                                                      self.plant.measured()))
             self.pub_actuators.publish(ros_io.fill_actuators(self.actuators_out, t_ns,
                                                              self.plant.act, self.plant.rates))
             self.pub_state_true.publish(ros_io.fill_state6(self.state_true_out, t_ns,
                                                            self.plant.state))
-            self.pub_water.publish(ros_io.fill_water(self.water_out, t_ns, self.plant.water()))
-            self.pub_clock.publish(ros_io.fill_clock(self.clock_out, t_ns))
-            self.pub_state.publish(ros_io.fill_state6(self.state_out, t_ns,
-                                                      self.plant.measured()))
         else:
             self.pub_clock.publish(ros_io.fill_clock(self.clock_out, t_ns))
             self.pub_state.publish(ros_io.fill_state(self.state_out, t_ns, self.plant.state))
