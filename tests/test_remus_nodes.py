@@ -21,7 +21,8 @@ pytestmark = pytest.mark.processes
 REMUS = ROOT / "examples" / "remus" / "variable_depth.yaml"
 
 # Answers each /auv/state with one command stamped like it: 'wrench' a zero wrench,
-# 'actuators' the fins at 0.01 rad and the propeller at 100 rad/s, NaN every tenth step.
+# 'actuators' the fins at 0.01 rad and the propeller at 100 rad/s, NaN every tenth step;
+# 'both' a REMUS 100 controller's pair (actuators, then the wrench), 2 s late at step 20.
 ANSWERER = r"""
 import sys, time
 import rclpy
@@ -33,10 +34,17 @@ node = rclpy.create_node('answerer')
 topic, msg_type = ((ros_io.TOPIC_WRENCH, ros_io.WrenchStamped) if kind == 'wrench'
                    else (ros_io.TOPIC_ACTUATOR_CMD, ros_io.JointState))
 pub = node.create_publisher(msg_type, topic, ros_io.QOS_PUBLISH)
+pub_wrench = node.create_publisher(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, ros_io.QOS_PUBLISH)
 sent = [0, 0]
 def on_state(msg):
     t_ns = ros_io.stamp_ns(msg.header.stamp)
-    if kind == 'wrench':
+    if kind == 'both':
+        if t_ns == 200_000_000 and not sent[1]:
+            sent[1] = 1
+            time.sleep(2.0)
+        pub.publish(ros_io.actuators_msg(t_ns, (0.0, 0.01, 100.0)))
+        pub_wrench.publish(ros_io.wrench_msg(t_ns, 1.0, 0.1))
+    elif kind == 'wrench':
         pub.publish(ros_io.wrench_msg(t_ns, 0.0, 0.0))
     else:
         bad = (t_ns // 10_000_000) % 10 == 5
@@ -182,3 +190,17 @@ def test_a_non_finite_actuator_command_never_reaches_the_fins(runner, tmp_path):
     log = sim.stderr()
     assert "non-finite actuator command" in log and nan >= 15
     assert "scenario done at t = 2.00 s" in log and f"{nan} actuator commands rejected" in log
+
+
+def test_a_slow_answer_of_both_kinds_is_waited_for_without_a_mismatch(runner):
+    """A REMUS 100 controller publishes /cmd/actuators and, for the record, /cmd/wrench: a
+    step answered late (2 s, beyond sim.wrench_timeout) is a wait, never "only /cmd/wrench
+    came" (the sim stops reading wrenches once an actuator command came)."""
+    params = {"sim.wrench_timeout": 1.0, "sim.wait_subscribers": 1, "scenario.duration": 0.5}
+    helper = runner.start("answerer", [PYTHON, "-c", ANSWERER, "both"])
+    sim = runner.node("sim_node", params, params_file=REMUS)
+    assert runner.wait(sim, 60) and sim.rc == 0, runner.logs()
+    runner.wait(helper, 30)
+    log = sim.stderr()
+    assert "no actuator command for t = 0.20 s" in log and "resuming" in log, log
+    assert "but only" not in log, log

@@ -85,10 +85,13 @@ class SimNode(SuiteNode):
         self.pub_state = self.create_publisher(ros_io.Odometry, ros_io.TOPIC_STATE,
                                                ros_io.QOS_PUBLISH)
         self.pub_status = self.create_publisher(String, ros_io.TOPIC_STATUS, ros_io.QOS_LATCHED)
-        self.create_subscription(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH, self.on_wrench,
-                                 ros_io.QOS_RELIABLE)
-        self.create_subscription(ros_io.JointState, ros_io.TOPIC_ACTUATOR_CMD,
-                                 self.on_actuators, ros_io.QOS_RELIABLE)
+        sub_wrench = self.create_subscription(ros_io.WrenchStamped, ros_io.TOPIC_WRENCH,
+                                              self.on_wrench, ros_io.QOS_RELIABLE)
+        sub_actuators = self.create_subscription(ros_io.JointState, ros_io.TOPIC_ACTUATOR_CMD,
+                                                 self.on_actuators, ros_io.QOS_RELIABLE)
+        # the other kind's command topic: read until a command of this vehicle's kind comes
+        # (a REMUS 100 controller publishes both: its wrench would cost a take every step)
+        self.sub_other = sub_actuators if not self.actuated else sub_wrench
         if self.actuated:
             self.state_out = ros_io.state6_msg(0, (0.0,) * 12)
             self.state_true_out = ros_io.state6_msg(0, (0.0,) * 12)
@@ -107,6 +110,7 @@ class SimNode(SuiteNode):
             self.command_topic, self.other_topic = ros_io.TOPIC_WRENCH, ros_io.TOPIC_ACTUATOR_CMD
             self.command_name, self.commands_name = "wrench", "wrenches"
         self.other_seen = False  # a message on the command topic of the other kind of vehicle
+        self.command_seen = False  # a command of this vehicle's kind
         self.mismatch_said = False
         self.sub_progress = self.create_subscription(
             ros_io.Vector3Stamped, ros_io.TOPIC_PROGRESS, self.on_progress, ros_io.QOS_RELIABLE)
@@ -286,7 +290,7 @@ class SimNode(SuiteNode):
 
     def say_mismatch(self) -> None:
         """Where only the other kind of command came, name both topics (once)."""
-        if self.other_seen and not self.mismatch_said:
+        if self.other_seen and not self.command_seen and not self.mismatch_said:
             self.mismatch_said = True
             takes = "actuator commands" if self.actuated else "wrenches"
             text = (f"plant.model {self.model} takes {takes} on {self.command_topic}, but only "
@@ -298,6 +302,9 @@ class SimNode(SuiteNode):
     def on_watchdog(self) -> None:
         if self.finished:
             return
+        if self.command_seen and self.sub_other is not None:  # no mismatch to say any more
+            self.destroy_subscription(self.sub_other)
+            self.sub_other = None
         if not self.started:
             if self.ready():
                 self.publish_state()
@@ -363,6 +370,7 @@ class SimNode(SuiteNode):
 
     def on_command(self, t_ns: int, command: tuple[float, ...]) -> None:
         """A finite command (the paper's wrench, a REMUS 100's actuators) stamped t_ns."""
+        self.command_seen = True
         if self.finished:
             return
         if self.actuated:
