@@ -298,6 +298,8 @@ def _v1_dot_fd(f, X0, dz, gamma, h):
        U=st.floats(0.3, 3.0), kappa=st.floats(-0.05, 0.05), **gains_st)
 # a plain central difference at h = 1e-4 missed this one by its O(h^2) error (1.0e-5 relative)
 @example(x_e=0.0, z_e=1.0, nu_e=0.0, U=3.0, kappa=0.0, k1=1.0, k2=8.0, dz=25.0, gamma=5.0)
+# a fixed 0.02 s step was unstable here, and V1 of the RK4 steps grew (2026-12-22 CI)
+@example(x_e=0.0, z_e=20.0, nu_e=0.0, U=3.0, kappa=0.0, k1=1.0, k2=1.0, dz=9.0, gamma=5.0)
 def test_v1_decreases_along_error_dynamics(x_e, z_e, nu_e, U, kappa, k1, k2, dz, gamma):
     """dV1/dt of eq. (15) (generalised by gamma) <= 0 and equals a FD along eq. (10)+(14)."""
     f = lambda X: _error_rhs(X, U, kappa, k1, k2, dz, gamma)  # noqa: E731
@@ -308,10 +310,15 @@ def test_v1_decreases_along_error_dynamics(x_e, z_e, nu_e, U, kappa, k1, k2, dz,
     fd = _v1_dot_fd(f, X0, dz, gamma, h=1e-4)
     scale = abs(analytic) + _v1(X0, dz, gamma) * 1e-6 + 1e-9
     assert fd == pytest.approx(analytic, abs=1e-5 * scale)
-    # and over a finite horizon V1 never increases
+    # and over a finite horizon (1 s) V1 never increases, integrated with a step inside RK4's
+    # stability region: the cross term makes nu_e's own rate up to gamma U |z_e| / 2 (plus
+    # k2 and U / dz), 150 /s at gamma 5, U 3, z_e 20, where a 0.02 s step is unstable (and V1
+    # grew: a property of the step, not of eq. (15))
+    rate = k1 + k2 + gamma * U * abs(z_e) + U / dz
+    steps = max(50, math.ceil(rate))  # h = 1 / steps <= 1 / rate
     X, V = X0, _v1(X0, dz, gamma)
-    for _ in range(50):
-        X = _rk4(f, X, 0.02)
+    for _ in range(steps):
+        X = _rk4(f, X, 1.0 / steps)
         V_new = _v1(X, dz, gamma)
         assert V_new <= V + 1e-12 * (1.0 + V)
         V = V_new
