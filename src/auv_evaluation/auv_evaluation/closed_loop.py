@@ -74,10 +74,10 @@ def vehicle_vertical(p: Any, v: Any) -> Any:
     raise NotImplementedError("closed_loop runs with a vehicle bound in: use engine(law)")
 
 
-def vehicle_step(p: Any, t: float, v: Any, y: Any, tau_u: float, tau_q: float, draws: Any,
-                 k: int) -> Any:
+def vehicle_step(p: Any, t: float, v: Any, y: Any, water: Any, tau_u: float, tau_q: float,
+                 draws: Any, k: int) -> Any:
     """(the vehicle's next state, the (tau_u, tau_q) its actuators achieved) for the law's
-    (tau_u, tau_q): bound per vehicle."""
+    (tau_u, tau_q) at step k's measurement y and water track: bound per vehicle."""
     raise NotImplementedError("closed_loop runs with a vehicle bound in: use engine(law)")
 
 
@@ -115,7 +115,8 @@ def closed_loop(plant: Any, path: PathParams, guide: GuidanceParams, law: Any,
         t = k * plant.dt
         y = vehicle_measure(plant, v, draws, k)
         x = vehicle_vertical(plant, v)
-        g_state, g = guidance_step(guide, path, g_state, t, y, vehicle_water(plant, v, draws, k))
+        water = vehicle_water(plant, v, draws, k)
+        g_state, g = guidance_step(guide, path, g_state, t, y, water)
         law_state, c = law_step(law, law_state, t, y, g)
         x_e, z_e = vehicle_errors(plant, path, g, x)
         m = metrics_update(m, t, x[1], g.z_F, math.sqrt(x_e * x_e + z_e * z_e),
@@ -130,7 +131,7 @@ def closed_loop(plant: Any, path: PathParams, guide: GuidanceParams, law: Any,
             break
         if g.s >= path.s_end:
             return k, COMPLETE, metrics_values(m)
-        v, tau_u, tau_q = vehicle_step(plant, t, v, y, c.tau_u, c.tau_q, draws, k)
+        v, tau_u, tau_q = vehicle_step(plant, t, v, y, water, c.tau_u, c.tau_q, draws, k)
         law_state = law_applied(law, law_state, tau_u, tau_q)
         if not vehicle_finite(v):
             return k, DIVERGED, metrics_values(m)

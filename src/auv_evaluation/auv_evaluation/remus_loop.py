@@ -59,13 +59,14 @@ def vehicle_vertical(p: RemusLoop, v: Any) -> Any:
     return vertical(v[0])
 
 
-def vehicle_step(p: RemusLoop, t: float, v: Any, y: Any, tau_u: float, tau_q: float,
-                 draws: Any, k: int) -> Any:
-    """Allocate the law's output at step k's measurement and water track, then one period of
-    the plant; and the wrench the allocation achieved (through its model)."""
+def vehicle_step(p: RemusLoop, t: float, v: Any, y: Any, water: Any, tau_u: float,
+                 tau_q: float, draws: Any, k: int) -> Any:
+    """Allocate the law's output at step k's measurement and water track (vehicle_water's
+    (u_r, w_r)), then one period of the plant; and the wrench the allocation achieved
+    (through its model)."""
     s, act, gm = v
-    a = allocate(p.alloc, remus_measure(p.sim, s, white(draws, k)),
-                 remus_water(p.sim, s, gm, draws, k)[0], act, tau_u, tau_q, p.dt)
+    a = allocate(p.alloc, remus_measure(p.sim, s, white(draws, k)), water[0], act, tau_u,
+                 tau_q, p.dt)
     return remus_advance(p.sim, t, s, act, gm, a.cmd, draws[k, CURRENT_COLUMN]), a.tau_u, a.tau_q
 
 

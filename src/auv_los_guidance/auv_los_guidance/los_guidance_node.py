@@ -54,9 +54,9 @@ class LosGuidanceNode(SuiteNode):
         self.guidance = (guidance3_from_config({**cfg, **self.cfg3}) if self.cfg3
                          else guidance_from_config(cfg))
         # the speed policy's current estimate: state and water track of one stamp
-        self.water = (inputs.StampedInputs((ros_io.TOPIC_STATE, ros_io.TOPIC_WATER),
-                                           ros_io.TOPIC_STATE)
-                      if self.six_dof and cfg["guidance.current_gain"] > 0.0 else None)
+        self.paired = (inputs.StampedInputs((ros_io.TOPIC_STATE, ros_io.TOPIC_WATER),
+                                            ros_io.TOPIC_STATE)
+                       if self.six_dof and cfg["guidance.current_gain"] > 0.0 else None)
         self.radius = cfg["path.waypoints.radius"]  # m: a mission's arcs
         # mission end (inf: none; sim_node stops there) and its last waypoint
         self.s_end = self.guidance.s_end if self.cfg3 else path_end(self.guidance.path)
@@ -69,11 +69,11 @@ class LosGuidanceNode(SuiteNode):
                                    ros_io.TOPIC_FEEDFORWARD, ros_io.TOPIC_FRENET_ERROR,
                                    ros_io.TOPIC_VIRTUAL_TARGET, ros_io.TOPIC_PROGRESS,
                                    *(ros_io.GUIDANCE3_TOPICS if self.cfg3 else ()))}
-        if self.water is None:
+        if self.paired is None:
             self.create_subscription(ros_io.Odometry, ros_io.TOPIC_STATE, self.on_state,
                                      ros_io.QOS_RELIABLE)
         else:
-            for topic in self.water.topics:
+            for topic in self.paired.topics:
                 self.create_subscription(ros_io.SUITE_TOPICS[topic], topic,
                                          lambda msg, topic=topic: self.on_part(topic, msg),
                                          ros_io.QOS_RELIABLE)
@@ -152,7 +152,7 @@ class LosGuidanceNode(SuiteNode):
     def on_part(self, topic: str, msg) -> None:
         """The speed policy's inputs: a state goes on with the water track of its stamp;
         a re-published or stale state goes on alone (answered as on_state answers it)."""
-        offer = self.water.offer(topic, ros_io.stamp_ns(msg.header.stamp), msg)
+        offer = self.paired.offer(topic, ros_io.stamp_ns(msg.header.stamp), msg)
         if offer.kind == inputs.COMPLETE:
             self.on_state(offer.parts[ros_io.TOPIC_STATE], offer.parts[ros_io.TOPIC_WATER])
         elif topic == ros_io.TOPIC_STATE and offer.kind in (inputs.REPEAT, inputs.STALE):

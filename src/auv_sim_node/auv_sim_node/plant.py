@@ -147,8 +147,8 @@ def vehicle_vertical(p: PlantParams, v: State) -> State:
     return v
 
 
-def vehicle_step(p: PlantParams, t: float, v: State, y: State, tau_u: float, tau_q: float,
-                 draws: object, k: int) -> tuple[State, float, float]:
+def vehicle_step(p: PlantParams, t: float, v: State, y: State, water: object, tau_u: float,
+                 tau_q: float, draws: object, k: int) -> tuple[State, float, float]:
     """One control period from time t with the law's (tau_u, tau_q) (:func:`plant_step`),
     and that wrench as achieved: the law's output is within the plant's limits."""
     return plant_step(p, t, v, tau_u, tau_q), tau_u, tau_q

@@ -33,8 +33,8 @@ from auv_vehicles.remus100 import (
 
 NOISE_COLUMNS = 12  # one white number per state quantity and step
 CURRENT_COLUMN = NOISE_COLUMNS  # and one for the current's variation
-WATER_COLUMNS = (13, 14, 15)  # and three for the water track (u_r, v_r, w_r)
-DRAW_COLUMNS = 16
+WATER_COLUMN = CURRENT_COLUMN + 1  # and three from here for the water track (u_r, v_r, w_r)
+DRAW_COLUMNS = WATER_COLUMN + 3
 
 
 class RemusSim(NamedTuple):
@@ -66,11 +66,11 @@ def remus_measure(sp: RemusSim, s: State, w: State) -> State:
 
 def remus_water(sp: RemusSim, s: State, gm: float, draws: Any, k: int) -> Vec3:
     """The water track at step k: the body's velocity through the water (u_r, v_r, w_r)
-    [m/s] in the present current, plus bias and step k's white noise (columns 13-15)."""
+    [m/s] in the present current, plus bias and step k's white noise (from WATER_COLUMN)."""
     u_r, v_r, w_r = water_velocity(s, remus_current(sp, gm))
-    b, sd = sp.water_bias, sp.water_std
-    return (u_r + b + sd * draws[k, 13], v_r + b + sd * draws[k, 14],
-            w_r + b + sd * draws[k, 15])
+    b, sd, j = sp.water_bias, sp.water_std, WATER_COLUMN
+    return (u_r + b + sd * draws[k, j], v_r + b + sd * draws[k, j + 1],
+            w_r + b + sd * draws[k, j + 2])
 
 
 def vertical(s: State) -> tuple[float, float, float, float, float, float]:
@@ -156,7 +156,7 @@ class RemusDraws:
         """One step's DRAW_COLUMNS numbers."""
         return np.concatenate((self.noise.standard_normal(NOISE_COLUMNS),
                                self.current.standard_normal(1),
-                               self.water.standard_normal(len(WATER_COLUMNS))))
+                               self.water.standard_normal(DRAW_COLUMNS - WATER_COLUMN)))
 
 
 def remus_draws(cfg: Mapping[str, Any], n: int) -> np.ndarray:
@@ -164,7 +164,7 @@ def remus_draws(cfg: Mapping[str, Any], n: int) -> np.ndarray:
     d = RemusDraws(cfg)
     return np.concatenate((d.noise.standard_normal((n, NOISE_COLUMNS)),
                            d.current.standard_normal((n, 1)),
-                           d.water.standard_normal((n, len(WATER_COLUMNS)))), axis=1)
+                           d.water.standard_normal((n, DRAW_COLUMNS - WATER_COLUMN))), axis=1)
 
 
 class RemusPlant:
