@@ -45,14 +45,15 @@ def test_a_3d_base_runs_every_3d_law_on_the_remus_draws(campaign):
     assert cfg["guidance3d.delta_h"] == campaign.base["guidance3d.delta_h"]
 
 
-def test_trial_k_equals_auv_mission3d_of_its_printed_command(campaign, records, tmp_path):
+def test_trial_k_equals_auv_mission3d_of_its_printed_command(campaign, records, capsys):
     assert len(records) == 12
     for r in records:
         argv = shlex.split(offline_command(campaign, r["trial"], r["law"]))
         assert argv[0] == "auv-mission3d"
-        out = tmp_path / f"{r['trial']}-{r['law']}"
-        assert mission3d_main([*argv[1:], "--out", str(out), "--no-figures"]) == 0
-        ref = json.loads((out / "mission3d.json").read_text())[0]
+        capsys.readouterr()
+        assert mission3d_main(argv[1:]) == 0  # as printed: the result on stdout, no files
+        out = capsys.readouterr().out
+        ref = json.loads(out[out.index("\n[") + 1:])[0]
         assert ref["ending"] == r["ending"] == "mission complete"
         assert ref["t_end"] == r["t_end"]
         for key in METRICS3:

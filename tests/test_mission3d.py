@@ -10,7 +10,7 @@ import pytest
 from auv_common.config import OWNED_ELSEWHERE, SCHEMA, ConfigError, default_config_path
 from auv_common.params3d import NAMESPACES3, SCHEMA3, load_config3
 from auv_common.paths3d import WaypointPath3
-from auv_evaluation.closed_loop3d import leg_line_errors, run_mission3
+from auv_evaluation.closed_loop3d import leg_line_errors, run_mission3, setup3
 from auv_evaluation.mission3d import main, run
 from auv_fsmc_controller.laws3d import LAW3_NAMES
 from dds_helpers import ROOT
@@ -30,6 +30,18 @@ def test_compiled_3d_loop_equals_the_interpreted_source_bit_for_bit(cfg, law):
     assert ea == eb == "ran" and a.keys() == b.keys()
     for k in a:
         assert np.array_equal(a[k], b[k]), k
+
+
+def test_every_3d_path_gives_the_loop_one_argument_type():
+    """numba compiles once per argument type: the helix's writable table against a waypoint
+    path's read-only one compiled the 3-D loop again (two laws, about 50 s, in the suite)."""
+    numba = pytest.importorskip("numba")
+    types = {}
+    for name in ("lawnmower.yaml", "helix.yaml"):
+        su = setup3(load_config3(ROOT / "examples" / "remus" / name), "robust", duration=1.0)
+        types[name] = numba.typeof((su.sim, su.alloc, su.path_params, su.guide, su.law_params,
+                                    su.s0, su.v0, su.n, su.draws))
+    assert len(set(types.values())) == 1, types
 
 
 def test_leg_errors_are_distances_to_the_legs_line():

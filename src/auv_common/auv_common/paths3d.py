@@ -504,12 +504,16 @@ class Path3Params(NamedTuple):
     s_end: float  # s at which a mission is complete (inf: the path has no end)
 
 
+_NO_TABLE3 = np.zeros((2, 11))
+_NO_TABLE3.flags.writeable = False  # as a waypoint table is: every path, one compiled loop
+
+
 def path3_params(path: HelixPath | WaypointPath3) -> Path3Params:
     """The :class:`Path3Params` of a helix or a 3-D waypoint path."""
     if isinstance(path, HelixPath):
         return Path3Params(HELIX, float(path.x_c), float(path.y_c), float(path.z0),
                            float(path.radius), float(path.gamma), float(path.theta0),
-                           1.0 if path.clockwise else -1.0, np.zeros((2, 11)), math.inf)
+                           1.0 if path.clockwise else -1.0, _NO_TABLE3, math.inf)
     if isinstance(path, WaypointPath3):
         return Path3Params(WAYPOINTS3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
                            np.ascontiguousarray(path.table, dtype=float), float(path.length))
