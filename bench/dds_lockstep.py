@@ -147,12 +147,15 @@ def run_suite(workdir: Path, duration: float, law: str = "fsmc", record: Path | 
 
 def interleaved_rtfs(work: Path, pairs: int, duration: float,
                      variants: Mapping[str, Mapping[str, str | None]],
-                     detail: Callable[[SuiteRun], str] | None = None) -> dict[str, list[float]]:
+                     detail: Callable[[SuiteRun], str] | None = None,
+                     law: str = "fsmc", params_file: Path | None = None,
+                     record: bool = True) -> dict[str, list[float]]:
     """Real-time factors of recorded lockstep runs, one of each variant per pair, interleaved.
 
     ``variants`` maps a name to the environment settings of its runs (None: unset); the
     caller's environment is restored afterwards. Each run is logged (plus ``detail(run)``);
-    a failed run raises RuntimeError with its logs."""
+    a failed run raises RuntimeError with its logs. ``law``, ``params_file``: as
+    :func:`run_suite`; ``record``: with the recorder (a bag per run)."""
     keys = {k for env in variants.values() for k in env}
     saved = {k: os.environ.get(k) for k in keys}
     rtfs: dict[str, list[float]] = {name: [] for name in variants}
@@ -160,7 +163,9 @@ def interleaved_rtfs(work: Path, pairs: int, duration: float,
         for i in range(pairs):
             for name, env in variants.items():
                 _set_env({**saved, **env})
-                run = run_suite(work / f"{name}{i}", duration, record=work / f"bag_{name}{i}")
+                bag = work / f"bag_{name}{i}" if record else None
+                run = run_suite(work / f"{name}{i}", duration, record=bag, law=law,
+                                params_file=params_file)
                 if not run.ok:
                     raise RuntimeError(f"{name} run {i} failed: {run.error[:2000]}")
                 rtfs[name].append(run.rtf)
@@ -189,10 +194,16 @@ def ab_benchmark(argv: list[str] | None, description: str, prefix: str,
     ap = argparse.ArgumentParser(description=description)
     ap.add_argument("--pairs", type=int, default=3)
     ap.add_argument("--duration", type=float, default=20.0, help="sim time per run [s]")
+    ap.add_argument("--config", type=Path, default=None,
+                    help="params file of the runs (default: the paper's)")
+    ap.add_argument("--law", default="fsmc", help="controller.law of the runs")
+    ap.add_argument("--no-record", action="store_true", help="runs without the recorder")
     args = ap.parse_args(argv)
     work = Path(tempfile.mkdtemp(prefix=prefix))
     try:
-        rtfs = interleaved_rtfs(work, args.pairs, args.duration, variants_for(work), detail)
+        rtfs = interleaved_rtfs(work, args.pairs, args.duration, variants_for(work), detail,
+                                law=args.law, params_file=args.config,
+                                record=not args.no_record)
     except RuntimeError as exc:
         log(str(exc))
         return 1

@@ -1,6 +1,7 @@
 """The suite's Fast DDS writer profile (50 ms heartbeat) against Fast DDS's defaults (3 s).
 
-usage: .venv/bin/python -m bench.heartbeat [--pairs N] [--duration S]
+usage: .venv/bin/python -m bench.heartbeat [--pairs N] [--duration S] [--config F --law L]
+                                           [--no-record]
 
 Interleaved recorded lockstep runs (recorder, guidance, controller, sim): the suite's profile
 (``FASTRTPS_DEFAULT_PROFILES_FILE`` unset, so every node loads auv_common/fastdds_profile.xml)

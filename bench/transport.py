@@ -1,6 +1,7 @@
 """Fast DDS over shared memory and UDP (the default) against UDP only.
 
-usage: .venv/bin/python -m bench.transport [--pairs N] [--duration S]
+usage: .venv/bin/python -m bench.transport [--pairs N] [--duration S] [--config F --law L]
+                                           [--no-record]
 
 Interleaved recorded lockstep runs (recorder, guidance, controller, sim): Fast DDS's default
 builtin transports, and ``FASTDDS_BUILTIN_TRANSPORTS=UDPv4``, the setting docs/reliability.md

@@ -104,7 +104,7 @@ def test_a_3d_mission_ends_at_the_step_of_the_in_process_loop(runner, tmp_path):
     msgs = _run(runner, bag, *[a for k, v in ONE_LEG.items()
                                for a in ("-p", f"{k}:={json.dumps(v)}")])
     cfg = load_config3(LAWNMOWER, ONE_LEG)
-    ref, ending = run_mission3(cfg, "robust", mode="python")
+    ref, ending = run_mission3(cfg, "robust")  # compiled, the same bits (test_mission3d)
     assert ending == "mission complete" and 20.0 < ref["t"][-1] < 60.0
     stamps = sorted(_by_stamp(msgs, ros_io.TOPIC_STATE_TRUE, ros_io.state6_from_msg))
     assert stamps[-1] == int(round(ref["t"][-1] * 1e9)) and len(stamps) == len(ref["t"])
