@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from auv_common.events import parse_wrench_wait
 from auv_evaluation.bag import ACTUATED, REQUIRED_TOPICS, read_bag, trajectory
 from dds_helpers import (
     PYTHON,
@@ -379,16 +380,23 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     m = _evaluate(bag, tmp_path / "eval")
     assert m["t_end"] == pytest.approx(20.0)
     # where the run stalled is where the kill landed (any sim time after the probe's, however
-    # fast this machine), by the sim's own account: its first "no wrench for t = X s" after it.
-    # The evaluator must report that stall. (It can report others: a loaded machine can stall
-    # the loop > 1 s elsewhere, and once a 1.0 s stall showed at the step before the outage,
-    # the sim waiting for the wrench of the step the kill interrupted.)
+    # fast this machine), by the sim's own account: the first wait after it that the sim
+    # reported ended (/suite/events), the one the restarted node ended. The evaluator must
+    # report that stall. (It can report others: a loaded machine can stall the loop > 1 s
+    # elsewhere; once a 1.0 s stall showed at the step before the outage, the sim waiting for
+    # the wrench of the step the kill interrupted; and once the sim's timeout warning came a
+    # step early, its wrench in but the guidance's progress held 1 s in a shared-memory port
+    # the killed node had locked, docs/reliability.md #18 and #38.)
     waits = [float(x) for x in re.findall(r"no wrench for t = (\d+\.\d+) s after",
                                           sim.stderr())]
     waits = [x for x in waits if x >= t_probe - 0.005]
     assert waits, f"the sim never waited for a wrench after t = {t_probe}\n{runner.logs()}"
-    at = [st for st in m["stalls"] if abs(st[0] - waits[0]) < 0.005]
-    assert at, f"the evaluator did not report the outage at {waits[0]}: {m['stalls']}"
+    contents = read_bag(bag)
+    ended = [w[0] * 1e-9 for w in map(parse_wrench_wait, contents.events)
+             if w is not None and w[0] * 1e-9 >= t_probe - 0.005]
+    assert ended, f"no end of a wait after t = {t_probe} on /suite/events\n{runner.logs()}"
+    at = [st for st in m["stalls"] if abs(st[0] - ended[0]) < 0.005]
+    assert at, f"the evaluator did not report the outage at {ended[0]}: {m['stalls']}"
     t_stall, wall = at[0]
     assert wall >= outage - 0.1, (m["stalls"], outage)  # nothing moved while it was dead
     # and by the bag's: the killed node's recorded messages are every step from the start up
@@ -398,7 +406,6 @@ def test_kill_and_restart_a_node_mid_run(runner, tmp_path, victim):
     # load, not on the suite (docs/reliability.md #15, #25: 13 steps, 1.4 ms of wall time,
     # in a fresh clone with both cores busy); the evaluator reports them as one gap.
     dt = 0.01
-    contents = read_bag(bag)
     own = (["/cmd/wrench", "/controller/gains"] if victim == "fsmc_controller_node" else
            ["/guidance/los", "/guidance/reference", "/guidance/feedforward",
             "/guidance/frenet_error", "/guidance/virtual_target"])
